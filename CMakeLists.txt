@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(sabodem VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the engine is numeric code, a Debug build is ~20x slower and would make
+# the README's first command (the paper's flume case) take hours.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SABODEM_BUILD_SERVER "Build proto, server and client (needs gRPC/Protobuf)" ON)
+option(SABODEM_BUILD_TESTS "Build the test suite and benchmarks" ON)
+option(SABODEM_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+# Warnings are kept at zero with -Wall -Wextra on our own targets only (generated protobuf code is
+# compiled without them, it is not ours to fix).
+set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(SABODEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+
+add_subdirectory(engine)
+if(SABODEM_BUILD_SERVER)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  add_subdirectory(proto)
+  add_subdirectory(server)
+  add_subdirectory(client)
+endif()
+
+if(SABODEM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,24 @@
+# The DEM engine: a plain C++20 library with no network, proto or server dependency.
+add_library(sabodem_engine
+  core/result.cc
+  core/random.cc
+  world/body_store.cc
+  world/plane.cc
+  world/structure.cc
+  world/world.cc
+  broad_phase/neighbour_grid.cc
+  narrow_phase/joint_table.cc
+  contact/contact_params.cc
+  contact/contact_cache.cc
+  contact/contact_solver.cc
+  bonds/connect_springs.cc
+  integrate/integrator.cc
+  integrate/posture_matrix.cc
+  timestep/time_step.cc
+  observe/stage_profile.cc
+  observe/load_evaluator.cc
+)
+target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)
+target_compile_options(sabodem_engine PRIVATE ${SABODEM_WARNINGS})
+# Eigen's own assertions stay on in Debug only; Release is -O3 -DNDEBUG

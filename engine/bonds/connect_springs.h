@@ -1,0 +1,104 @@
+// Connect springs (paper Sections 2.2-2.5): permanent 6-component springs that join two elements
+// (cylinder-cylinder, sphere-cylinder, or an element and a fixed anchor) at a joint point. Each
+// spring carries axial force, two shear forces, torsion and two bending moments, computed in the
+// spring's local frame (the posture matrix of the joint, the paper's Eqs. 1 and 5-6) and turned
+// into global forces on the two elements (Eqs. 7-10).
+//
+// Kinematics are total, not incremental: the spring remembers where the joint point sits in each
+// body's frame and the two bodies' relative rotation at creation, so a spring at rest stays
+// exactly at rest and a rigid rotation of the whole frame produces no force. The local frame is
+// the mid-rotation between the two bodies' frames, which keeps the spring symmetric in a and b.
+// Forces are applied at the midpoint of the two attachment points, so angular momentum is
+// conserved exactly.
+//
+// Together with rigid elements this is the rigid-body-spring model (Kawai 1978): with stiffnesses
+// EA/L, kappa G A/L, GJ/L, EI/L over the centre distance L it converges to a Timoshenko beam as
+// the number of elements grows (docs/dam.md derives the error, tests/verification checks it).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/math.h"
+#include "engine/core/result.h"
+#include "engine/world/body_store.h"
+
+namespace sabodem {
+
+struct SpringStiffness {
+  double axial = 0.0;    // [N/m]
+  double shear = 0.0;    // [N/m], both transverse directions
+  double torsion = 0.0;  // [N m/rad]
+  double bending = 0.0;  // [N m/rad], both transverse axes
+};
+
+// Stiffness of a pipe (or solid rod when inner_diameter = 0) of the given length, Timoshenko
+// shear coefficient for a thin-walled/solid circular section included.
+struct PipeSection {
+  double youngs_modulus = 0.0;  // E [Pa]
+  double shear_modulus = 0.0;   // G [Pa]
+  double outer_diameter = 0.0;  // [m]
+  double inner_diameter = 0.0;  // [m]
+
+  double area() const;
+  double second_moment() const;      // I [m^4]
+  double polar_moment() const;       // J [m^4]
+  double section_modulus() const;    // W = I / (D/2) [m^3]
+  double shear_coefficient() const;  // kappa (Cowper 1966 for hollow circular sections)
+  SpringStiffness spring_over(double length) const;
+};
+
+enum class SpringRole : std::uint8_t {
+  kInternal = 0,  // between elements of the structure
+  kSupport = 1,   // from a base element to a fixed anchor: Eq. 23's base shear S_B
+  kLoadCell = 2,  // from the structure to the trestle: what the experiment measured
+};
+
+struct ConnectSpringDesc {
+  std::uint32_t body_a = 0;
+  std::uint32_t body_b = 0;
+  Vec3 point = Vec3::Zero();  // joint point in world coordinates at creation
+  Vec3 axis = Vec3::UnitX();  // the spring's local x (member axis) in world coordinates
+  SpringStiffness stiffness;
+  double damping_ratio = 0.0;  // per mode, c = 2 zeta sqrt(m_eff k)
+  std::int32_t member = -1;    // member whose section this spring represents
+  SpringRole role = SpringRole::kInternal;
+};
+
+class ConnectSprings {
+ public:
+  Result<std::uint32_t> add(const BodyStore& bodies, const ConnectSpringDesc& desc);
+  std::size_t size() const { return a.size(); }
+  bool empty() const { return a.empty(); }
+
+  // Adds the spring forces and torques to the bodies and records per-spring forces. Returns the
+  // largest relative rotation or stretch seen, for instability checks upstream.
+  void compute(BodyStore& bodies);
+
+  // Upper bound on the highest natural frequency of the spring network (Gershgorin's circle
+  // theorem on M^-1/2 K M^-1/2, K linearised at the current configuration) [rad/s].
+  double max_frequency(const BodyStore& bodies) const;
+  double max_damping_ratio() const;
+
+  // ---- definition (hot) ----
+  std::vector<std::uint32_t> a, b;
+  std::vector<Vec3> arm_a, arm_b;   // joint point in body a / body b frame
+  std::vector<Mat3> frame_a;        // spring frame (columns x, y, z) in body a's frame
+  std::vector<Mat3> rest_rotation;  // R_a^T R_b at creation
+  std::vector<SpringStiffness> stiffness;
+  std::vector<SpringStiffness> damping;  // dashpot coefficients per mode
+  // ---- cold ----
+  std::vector<std::int32_t> member;
+  std::vector<SpringRole> role;
+  std::vector<double> damping_ratio;
+
+  // ---- results of the last compute() ----
+  std::vector<Vec3> point;         // current joint point (world)
+  std::vector<Mat3> frame;         // current spring frame (world, columns = local axes)
+  std::vector<Vec3> local_force;   // on body b, spring frame: (axial N, shear y, shear z)
+  std::vector<Vec3> local_moment;  // on body b, spring frame: (torsion, bending y, bending z)
+  std::vector<Vec3> force;         // on body b, world
+  std::vector<Vec3> moment;        // couple on body b, world (without the force's lever arm)
+};
+
+}  // namespace sabodem

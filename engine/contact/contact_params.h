@@ -1,0 +1,49 @@
+// Parameters of the contact law between two materials, and the table that looks them up by the
+// pair of material ids. Values are per pair (not mixed from per-material values), because the
+// reference paper and the peer codes state them per pair.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/core/result.h"
+
+namespace sabodem {
+
+struct ContactParams {
+  double normal_stiffness = 1.0e6;      // K_n [N/m] (paper Table 1)
+  double tangential_stiffness = 3.5e5;  // K_s [N/m] (paper Table 1)
+  // Normal dashpot c_n = 2 h sqrt(m_eff K_n) + gamma_n m_eff. The paper's form is the damping
+  // ratio h; gamma_n is the mass-proportional form LAMMPS/LIGGGHTS/YADE use (peer benchmark).
+  double normal_damping_ratio = 0.8;      // h (paper Table 1)
+  double normal_damping_rate = 0.0;       // gamma_n [1/s]
+  double tangential_damping_ratio = 0.0;  // c_s = 2 h_s sqrt(m_eff K_s)
+  double friction = 0.466;                // tan(phi) (paper Table 1: phi = 25 deg)
+  double cohesion = 0.0;                  // C [N]: |F_s| <= C + tan(phi) F_n (paper Table 1)
+  // Rolling resistance, elastic-plastic spring-dashpot model ("type C" of Ai, Chen, Rotter & Ooi,
+  // Powder Technology 206 (2011) 269-282): k_r = rolling_stiffness_factor * K_s * R_eff^2,
+  // |M_r| <= mu_r R_eff F_n. mu_r = 0 switches it off (and skips its cost).
+  double rolling_friction = 0.0;          // mu_r [-]
+  double rolling_stiffness_factor = 1.0;  // [-]
+  double rolling_damping_ratio = 0.0;     // eta_r [-], c_r = 2 eta_r sqrt(I_eff k_r)
+
+  // Returns the first bad field ("normal_stiffness: must be > 0, got -1"), with `prefix`
+  // prepended to the field path.
+  Status validate(const std::string& prefix) const;
+};
+
+class ContactLawTable {
+ public:
+  explicit ContactLawTable(int material_count = 1, const ContactParams& all = {});
+  int material_count() const { return n_; }
+  void set(int a, int b, const ContactParams& p);
+  const ContactParams& get(int a, int b) const { return table_[a * n_ + b]; }
+  const std::vector<ContactParams>& all() const { return table_; }
+
+ private:
+  int n_;
+  std::vector<ContactParams> table_;
+};
+
+}  // namespace sabodem

@@ -1,0 +1,150 @@
+#include "engine/contact/contact_solver.h"
+
+#include <algorithm>
+
+#include "engine/contact/linear_spring_dashpot.h"
+#include "engine/narrow_phase/sphere_cylinder.h"
+#include "engine/narrow_phase/sphere_plane.h"
+#include "engine/narrow_phase/sphere_sphere.h"
+
+namespace sabodem {
+namespace {
+
+inline double series(double inv_a, double inv_b) {
+  return 1.0 / (inv_a + inv_b);
+}
+
+inline void forget(PairList& l, std::size_t p) {
+  l.touching[p] = 0;
+  l.shear[p].setZero();
+  l.roll[p].setZero();
+}
+
+inline void note_overlap(ContactStats& s, double overlap, double radius, std::uint32_t sphere) {
+  const double ratio = overlap / radius;
+  if (ratio > s.max_overlap_ratio) {
+    s.max_overlap_ratio = ratio;
+    s.worst_body = sphere;
+  }
+}
+
+inline double rolling_inertia(const BodyStore& b, std::uint32_t i, std::uint32_t j) {
+  const double ii = b.inv_inertia_body[i].x();
+  const double ij = j == UINT32_MAX ? 0.0 : b.inv_inertia_body[j].minCoeff();
+  return ii + ij > 0.0 ? 1.0 / (ii + ij) : 0.0;
+}
+
+}  // namespace
+
+ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInputs& in,
+                            ContactLoads& loads) {
+  ContactStats stats;
+  for (auto& f : loads.element) f.setZero();
+  for (auto& f : loads.plane) f.setZero();
+  const double dt = in.dt;
+  ContactGeometry g;
+
+  // ---- sphere-sphere ----
+  {
+    PairList& l = cache.sphere_sphere;
+    for (std::size_t p = 0; p < l.size(); ++p) {
+      const std::uint32_t i = l.a[p], j = l.b[p];
+      const Vec3 d = in.periodic.min_image(b.position[i] - b.position[j]);
+      if (!sphere_sphere(d, b.radius[i], b.radius[j], g)) {
+        if (l.touching[p]) forget(l, p);
+        continue;
+      }
+      const ContactParams& law = in.laws.get(b.material[i], b.material[j]);
+      ContactKinematics k;
+      k.normal = g.normal;
+      k.overlap = g.overlap;
+      k.velocity = (b.velocity[i] + b.angular_velocity[i].cross(g.arm_a)) -
+                   (b.velocity[j] + b.angular_velocity[j].cross(g.arm_b));
+      k.angular_velocity = b.angular_velocity[i] - b.angular_velocity[j];
+      k.m_eff = series(b.inv_mass[i], b.inv_mass[j]);
+      k.r_eff = b.radius[i] * b.radius[j] / (b.radius[i] + b.radius[j]);
+      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, j) : 0.0;
+      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      l.touching[p] = 1;
+      ++stats.touching;
+      note_overlap(stats, g.overlap, std::min(b.radius[i], b.radius[j]), i);
+      b.force[i] += r.force;
+      b.force[j] -= r.force;
+      b.torque[i] += g.arm_a.cross(r.force) + r.rolling_torque;
+      b.torque[j] -= g.arm_b.cross(r.force) + r.rolling_torque;
+    }
+  }
+
+  // ---- sphere-plane ----
+  {
+    PairList& l = cache.sphere_plane;
+    for (std::size_t p = 0; p < l.size(); ++p) {
+      const std::uint32_t i = l.a[p];
+      const Plane& pl = in.planes[l.b[p]];
+      if (!sphere_plane(b.position[i], b.radius[i], pl, g)) {
+        if (l.touching[p]) forget(l, p);
+        continue;
+      }
+      const ContactParams& law = in.laws.get(b.material[i], pl.material);
+      ContactKinematics k;
+      k.normal = g.normal;
+      k.overlap = g.overlap;
+      k.velocity = b.velocity[i] + b.angular_velocity[i].cross(g.arm_a);
+      k.angular_velocity = b.angular_velocity[i];
+      k.m_eff = b.mass[i];
+      k.r_eff = b.radius[i];
+      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, UINT32_MAX) : 0.0;
+      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      l.touching[p] = 1;
+      ++stats.touching;
+      note_overlap(stats, g.overlap, b.radius[i], i);
+      b.force[i] += r.force;
+      b.torque[i] += g.arm_a.cross(r.force) + r.rolling_torque;
+      if (l.b[p] < loads.plane.size()) loads.plane[l.b[p]] -= r.force;
+    }
+  }
+
+  // ---- sphere-cylinder ----
+  {
+    PairList& l = cache.sphere_cylinder;
+    for (std::size_t p = 0; p < l.size(); ++p) {
+      const std::uint32_t i = l.a[p], j = l.b[p];
+      const Vec3 d = in.periodic.min_image(b.position[i] - b.position[j]);
+      const CylinderShape c{b.axis[j], b.half_length[j], b.radius[j], b.node_start[j] >= 0,
+                            b.node_end[j] >= 0};
+      bool touching = sphere_cylinder(d, b.radius[i], c, g);
+      if (touching &&
+          (g.feature == ContactFeature::kNodeStart || g.feature == ContactFeature::kNodeEnd)) {
+        const int node = g.feature == ContactFeature::kNodeStart ? b.node_start[j] : b.node_end[j];
+        touching = in.joints.accepts_node_contact(b, node, j, b.position[i]);
+      }
+      if (!touching) {
+        if (l.touching[p]) forget(l, p);
+        continue;
+      }
+      const ContactParams& law = in.laws.get(b.material[i], b.material[j]);
+      ContactKinematics k;
+      k.normal = g.normal;
+      k.overlap = g.overlap;
+      k.velocity = (b.velocity[i] + b.angular_velocity[i].cross(g.arm_a)) -
+                   (b.velocity[j] + b.angular_velocity[j].cross(g.arm_b));
+      k.angular_velocity = b.angular_velocity[i] - b.angular_velocity[j];
+      k.m_eff = b.inv_mass[j] > 0.0 ? series(b.inv_mass[i], b.inv_mass[j]) : b.mass[i];
+      k.r_eff = b.radius[i] * b.radius[j] / (b.radius[i] + b.radius[j]);
+      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, j) : 0.0;
+      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      l.touching[p] = 1;
+      ++stats.touching;
+      if (b.kind[j] != BodyKind::kBoulder) ++stats.structure_touching;
+      note_overlap(stats, g.overlap, std::min(b.radius[i], b.radius[j]), i);
+      b.force[i] += r.force;
+      b.force[j] -= r.force;
+      b.torque[i] += g.arm_a.cross(r.force) + r.rolling_torque;
+      b.torque[j] -= g.arm_b.cross(r.force) + r.rolling_torque;
+      if (j < loads.element.size()) loads.element[j] -= r.force;
+    }
+  }
+  return stats;
+}
+
+}  // namespace sabodem

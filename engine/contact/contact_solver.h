@@ -1,0 +1,43 @@
+// The contacts stage: for each pair type its own loop, narrow-phase kernel and the contact law,
+// forces accumulated onto the bodies in list order (deterministic). Sphere-cylinder contact forces
+// are also recorded per structure element: they are the p_ki of the paper's Eq. 20.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/contact/contact_cache.h"
+#include "engine/contact/contact_params.h"
+#include "engine/narrow_phase/joint_table.h"
+#include "engine/world/body_store.h"
+#include "engine/world/periodicity.h"
+#include "engine/world/plane.h"
+
+namespace sabodem {
+
+struct ContactStats {
+  double max_overlap_ratio = 0.0;  // overlap / smaller radius, worst pair
+  std::uint32_t worst_body = 0;    // the sphere of that pair
+  std::size_t touching = 0;
+  std::size_t structure_touching = 0;  // boulder-structure contacts
+};
+
+struct ContactInputs {
+  const std::vector<Plane>& planes;
+  const ContactLawTable& laws;
+  const JointTable& joints;
+  const Periodicity& periodic;
+  double dt;
+};
+
+// Forces that boulders exert on what they touch, summed per target: each structure element (the
+// bodies before the first boulder) and each plane. Sized by the caller; zeroed by solve_contacts.
+struct ContactLoads {
+  std::vector<Vec3> element;
+  std::vector<Vec3> plane;
+};
+
+ContactStats solve_contacts(BodyStore& bodies, ContactCache& cache, const ContactInputs& in,
+                            ContactLoads& loads);
+
+}  // namespace sabodem

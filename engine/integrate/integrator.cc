@@ -1,0 +1,71 @@
+#include "engine/integrate/integrator.h"
+
+#include <cmath>
+
+#include "engine/integrate/posture_matrix.h"
+
+namespace sabodem {
+namespace {
+
+Vec3 omega_from_momentum(const Mat3& r, const Vec3& inv_inertia, const Vec3& l) {
+  return r * inv_inertia.cwiseProduct(r.transpose() * l);
+}
+
+}  // namespace
+
+IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
+                           const Periodicity& periodic) {
+  IntegrationStats stats;
+  const std::size_t n = b.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double im = b.inv_mass[i];
+    if (im == 0.0) continue;  // fixed bodies never move
+
+    Vec3& v = b.velocity[i];
+    v += b.force[i] * (im * dt);
+    b.position[i] += v * dt;
+    periodic.wrap(b.position[i]);
+
+    const Vec3& ii = b.inv_inertia_body[i];
+    Vec3& w = b.angular_velocity[i];
+    const bool isotropic = ii.x() == ii.y() && ii.y() == ii.z();
+    if (isotropic) {
+      w += b.torque[i] * (ii.x() * dt);
+      if (method == RotationMethod::kQuaternion) {
+        b.orientation[i] = (quat_from_rotation_vector(w * dt) * b.orientation[i]).normalized();
+        // boulders need no matrix; structure spheres carry connect springs and do
+        if (b.kind[i] != BodyKind::kBoulder) b.rotation[i] = b.orientation[i].toRotationMatrix();
+      } else {
+        b.rotation[i] = posture_matrix_update(b.rotation[i].transpose(), w * dt).transpose();
+      }
+    } else {
+      const Mat3& r0 = b.rotation[i];
+      const Vec3 ib = b.inertia_body[i];
+      const Vec3 l = r0 * ib.cwiseProduct(r0.transpose() * w) + b.torque[i] * dt;
+      const Vec3 w0 = omega_from_momentum(r0, ii, l);
+      if (method == RotationMethod::kQuaternion) {
+        const Quat q0 = b.orientation[i];
+        const Quat qmid = (quat_from_rotation_vector(0.5 * dt * w0) * q0).normalized();
+        const Vec3 wmid = omega_from_momentum(qmid.toRotationMatrix(), ii, l);
+        b.orientation[i] = (quat_from_rotation_vector(dt * wmid) * q0).normalized();
+        b.rotation[i] = b.orientation[i].toRotationMatrix();
+      } else {
+        b.rotation[i] = posture_matrix_update(r0.transpose(), w0 * dt).transpose();
+      }
+      w = omega_from_momentum(b.rotation[i], ii, l);
+      b.axis[i] = b.rotation[i].col(0);
+    }
+
+    const Vec3& x = b.position[i];
+    if (!std::isfinite(x.x() + x.y() + x.z() + v.x() + v.y() + v.z() + w.x() + w.y() + w.z())) {
+      if (!stats.non_finite) stats.non_finite_body = static_cast<std::uint32_t>(i);
+      stats.non_finite = true;
+    }
+    stats.kinetic_energy +=
+        isotropic ? 0.5 * (b.mass[i] * v.squaredNorm() + b.inertia_body[i].x() * w.squaredNorm())
+                  : b.kinetic_energy(i);
+  }
+  return stats;
+}
+
+}  // namespace sabodem

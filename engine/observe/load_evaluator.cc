@@ -1,0 +1,82 @@
+#include "engine/observe/load_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace sabodem {
+
+void LoadEvaluator::prepare(const Structure& st, const ConnectSprings& sp) {
+  member_springs_.assign(st.members.size(), {});
+  member_own_.assign(st.members.size(), {});
+  std::unordered_map<std::uint32_t, std::uint32_t> member_of;
+  for (std::uint32_t m = 0; m < st.members.size(); ++m)
+    for (std::uint32_t e : st.members[m].elements) member_of[e] = m;
+  for (std::uint32_t s = 0; s < sp.size(); ++s) {
+    if (auto it = member_of.find(sp.a[s]); it != member_of.end())
+      member_springs_[it->second].push_back({s, sp.a[s], -1.0});
+    if (auto it = member_of.find(sp.b[s]); it != member_of.end())
+      member_springs_[it->second].push_back({s, sp.b[s], +1.0});
+    if (sp.member[s] >= 0 && static_cast<std::size_t>(sp.member[s]) < st.members.size())
+      member_own_[sp.member[s]].push_back(s);
+  }
+}
+
+void LoadEvaluator::evaluate(const Structure& st, const BodyStore& b, const ConnectSprings& sp,
+                             const std::vector<Vec3>& contact, StructureLoads& out) const {
+  const Vec3& dir = st.load_direction;
+  out.members.assign(st.members.size(), MemberLoad{});
+  out.contact.setZero();
+  out.support.setZero();
+  out.load_cell.setZero();
+  out.shear_n = 0.0;
+  out.max_utilisation = 0.0;
+  for (std::size_t m = 0; m < st.members.size(); ++m) {
+    const Member& mem = st.members[m];
+    MemberLoad& ml = out.members[m];
+    for (std::uint32_t e : mem.elements)
+      if (e < contact.size()) ml.contact += contact[e];
+    if (m < member_springs_.size()) {
+      for (const Incidence& in : member_springs_[m]) {
+        const Vec3 f = in.sign * sp.force[in.spring];  // spring force on the element
+        // the element's own axis: cylinders carry it, a spherical element takes the spring's
+        const Vec3 axis = b.shape[in.element] == Shape::kCylinder ? b.axis[in.element]
+                                                                  : sp.frame[in.spring].col(0);
+        const Vec3 along = axis * axis.dot(f);
+        // the element is in equilibrium with its loads: the load it carries is minus the net
+        // spring force, split into the part across (Eq. 21) and along (Eq. 22) its axis
+        ml.axial -= along;
+        ml.shear -= f - along;
+      }
+    }
+    if (m < member_own_.size()) {
+      const double area = mem.section.area();
+      const double w = mem.section.section_modulus();
+      for (std::uint32_t s : member_own_[m]) {
+        const Vec3& lf = sp.local_force[s];
+        const Vec3& lm = sp.local_moment[s];
+        const double moment = std::hypot(lm.y(), lm.z());
+        const double axial = std::abs(lf.x());
+        ml.max_moment_nm = std::max(ml.max_moment_nm, moment);
+        ml.max_axial_n = std::max(ml.max_axial_n, axial);
+        if (area > 0.0 && w > 0.0)
+          ml.max_stress_pa = std::max(ml.max_stress_pa, axial / area + moment / w);
+      }
+    }
+    if (mem.yield_stress_pa > 0.0) ml.utilisation = ml.max_stress_pa / mem.yield_stress_pa;
+    out.max_utilisation = std::max(out.max_utilisation, ml.utilisation);
+    out.contact += ml.contact;
+    out.shear_n += ml.shear.dot(dir);
+  }
+  for (std::size_t s = 0; s < sp.size(); ++s) {
+    // the support carries what it holds back: minus the spring's force on the structure
+    if (sp.role[s] == SpringRole::kSupport) out.support -= sp.force[s];
+    if (sp.role[s] == SpringRole::kLoadCell) out.load_cell -= sp.force[s];
+  }
+  out.contact_n = out.contact.dot(dir);
+  out.support_n = out.support.dot(dir);
+  out.load_cell_n = out.load_cell.dot(dir);
+  out.total_n = out.support_n + out.load_cell_n;
+}
+
+}  // namespace sabodem

@@ -1,0 +1,88 @@
+// Every moving (or movable) element of a scene: boulders (spheres), the dam's cylindrical and
+// spherical elements, and fixed anchors. Hot per-step state lives in one contiguous column per
+// quantity (structure-of-arrays); what a step never reads (names, materials, member ids) is kept
+// in separate cold columns so it does not share cache lines with positions and forces.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/math.h"
+#include "engine/core/result.h"
+
+namespace sabodem {
+
+enum class Shape : std::uint8_t { kSphere = 0, kCylinder = 1 };
+
+// What a body is for. Order in the store: anchors and structure first, boulders last, so that
+// removing or reordering boulders never moves a body a connect spring refers to.
+enum class BodyKind : std::uint8_t { kBoulder = 0, kStructure = 1, kAnchor = 2 };
+
+struct BodyDesc {
+  Shape shape = Shape::kSphere;
+  BodyKind kind = BodyKind::kBoulder;
+  Vec3 position = Vec3::Zero();
+  Quat orientation = Quat::Identity();  // cylinders: body x axis is the cylinder axis
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  double radius = 0.0;        // sphere radius, or cylinder outer radius [m]
+  double half_length = 0.0;   // cylinders only [m]
+  double inner_radius = 0.0;  // hollow pipes: affects mass and inertia only [m]
+  double density = 2600.0;    // [kg/m^3]
+  bool fixed = false;         // infinite mass: never moves (anchors, static cylinders)
+  std::uint16_t material = 0;
+  std::int32_t member = -1;  // structure member this element belongs to, -1 if none
+};
+
+class BodyStore {
+ public:
+  void reserve(std::size_t n);
+  std::size_t size() const { return position.size(); }
+  std::size_t boulder_begin() const { return boulder_begin_; }
+
+  // Validates the description (positive sizes, finite numbers) and appends the body.
+  // Structure and anchors must be added before the first boulder (see BodyKind).
+  Result<std::uint32_t> add(const BodyDesc& desc);
+
+  // Removes boulder i (swap with the last body). Returns false for a non-boulder.
+  bool remove_boulder(std::size_t i);
+
+  // World-frame inverse inertia tensor of body i (R I^-1 R^T).
+  Mat3 inv_inertia_world(std::size_t i) const;
+  double kinetic_energy(std::size_t i) const;
+
+  // ---- hot state (read or written every step) ----
+  std::vector<Vec3> position;
+  std::vector<Vec3> velocity;          // at the half step (leapfrog)
+  std::vector<Vec3> angular_velocity;  // world frame, at the half step
+  std::vector<Vec3> force;
+  std::vector<Vec3> torque;
+  std::vector<Quat> orientation;
+  std::vector<Mat3> rotation;  // body -> world; derived from `orientation` or, with the
+                               // posture-matrix method, the posture matrix itself (transposed)
+  std::vector<Vec3> axis;      // rotation.col(0): cylinder axis, cached for the narrow phase
+  std::vector<double> radius;
+  std::vector<double> half_length;
+  std::vector<double> inv_mass;        // 0 for fixed bodies
+  std::vector<Vec3> inv_inertia_body;  // principal, body frame; 0 for fixed bodies
+  std::vector<Shape> shape;
+
+  // ---- cold state ----
+  std::vector<double> mass;
+  std::vector<Vec3> inertia_body;
+  std::vector<std::uint32_t> id;  // stable over removals and reordering
+  std::vector<BodyKind> kind;
+  std::vector<std::uint16_t> material;
+  std::vector<std::int32_t> member;
+  std::vector<std::int32_t> node_start;  // joint node at the cylinder's -x end, -1 = free end
+  std::vector<std::int32_t> node_end;    // joint node at the cylinder's +x end, -1 = free end
+  std::vector<Vec3> external_force;      // applied loads (tests, load cases); zero by default
+  std::vector<Vec3> external_torque;
+
+ private:
+  std::size_t boulder_begin_ = 0;
+  std::uint32_t next_id_ = 0;
+  bool any_boulder_ = false;
+};
+
+}  // namespace sabodem

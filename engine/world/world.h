@@ -1,0 +1,146 @@
+// The world owns a scene (bodies, planes, connect springs, force fields, structure metadata) and
+// advances it. One step, always in this order (docs/architecture.md):
+//   1. neighbours  rebuild the candidate pair lists if some body moved half the skin
+//                  (carrying the spring history over; boulders that left the domain are dropped)
+//   2. forces      body forces: gravity, applied loads, water flow; connect springs
+//   3. contacts    narrow phase and contact law per pair type
+//   4. integrate   leapfrog translation and rotation
+//   5. observe     instability checks (NaN, energy budget, overlap)
+// Samples and snapshots are emitted by run() between steps.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "engine/bonds/connect_springs.h"
+#include "engine/broad_phase/neighbour_grid.h"
+#include "engine/contact/contact_cache.h"
+#include "engine/contact/contact_params.h"
+#include "engine/contact/contact_solver.h"
+#include "engine/integrate/integrator.h"
+#include "engine/narrow_phase/joint_table.h"
+#include "engine/observe/load_evaluator.h"
+#include "engine/observe/observer.h"
+#include "engine/observe/stage_profile.h"
+#include "engine/timestep/time_step.h"
+#include "engine/world/body_force_field.h"
+#include "engine/world/body_store.h"
+#include "engine/world/periodicity.h"
+#include "engine/world/plane.h"
+#include "engine/world/structure.h"
+
+namespace sabodem {
+
+struct StabilitySettings {
+  double max_overlap_fraction = 0.25;  // of the smaller radius of a touching pair
+  // Kinetic energy may not exceed this factor times the energy put in (initial kinetic energy plus
+  // the positive work of gravity, water and applied loads). Contacts and springs only store or
+  // dissipate energy, so a larger kinetic energy can only come from the integrator.
+  double energy_budget_factor = 2.0;
+  double energy_floor_j = 1e-6;
+};
+
+struct Aabb {
+  Vec3 lo = Vec3::Constant(-1e300);
+  Vec3 hi = Vec3::Constant(1e300);
+  bool contains(const Vec3& x) const {
+    return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+  }
+};
+
+struct WorldSettings {
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);
+  RotationMethod rotation = RotationMethod::kQuaternion;
+  BroadPhaseSettings broad_phase;
+  TimeStepSettings time_step;
+  StabilitySettings stability;
+  Periodicity periodic;
+  // Boulders whose centre leaves this box are removed at the next neighbour rebuild (outflow);
+  // leaving through hi.x counts as "downstream".
+  bool remove_outside = false;
+  Aabb domain;
+};
+
+struct RunOptions {
+  double end_time_s = 0.0;
+  double sample_interval_s = 0.01;
+  double snapshot_interval_s = 0.0;  // 0: no snapshots
+  const std::atomic<bool>* cancel = nullptr;
+  std::int64_t max_steps = 0;  // 0: no limit
+  double max_wall_s = 0.0;     // 0: no limit
+};
+
+class World {
+ public:
+  explicit World(WorldSettings settings = {}, ContactLawTable laws = ContactLawTable());
+
+  BodyStore& bodies() { return bodies_; }
+  const BodyStore& bodies() const { return bodies_; }
+  std::vector<Plane>& planes() { return planes_; }
+  const std::vector<Plane>& planes() const { return planes_; }
+  ConnectSprings& springs() { return springs_; }
+  const ConnectSprings& springs() const { return springs_; }
+  Structure& structure() { return structure_; }
+  const Structure& structure() const { return structure_; }
+  ContactLawTable& laws() { return laws_; }
+  const WorldSettings& settings() const { return settings_; }
+  WorldSettings& mutable_settings() { return settings_; }
+  void add_force_field(std::unique_ptr<BodyForceField> field);
+
+  // Call once the scene is built: builds the joint table, chooses and checks the time step.
+  Status prepare();
+  Status step();
+  // Steps until end_time_s (or a limit, or cancellation), emitting samples and snapshots.
+  Status run(const RunOptions& options, Observer* observer);
+
+  Sample sample() const;
+  Snapshot snapshot() const;
+
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double dt() const { return report_.dt_s; }
+  const TimeStepReport& time_step() const { return report_; }
+  const StageProfile& profile() const { return profile_; }
+  StageProfile& profile() { return profile_; }
+  std::size_t neighbour_builds() const { return grid_.builds(); }
+  const ContactCache& contacts() const { return cache_; }
+  const ContactLoads& contact_loads() const { return contact_loads_; }
+  double energy_input() const { return energy_in_; }
+  double kinetic_energy() const { return kinetic_; }
+  std::size_t removed_downstream() const { return removed_downstream_; }
+  std::size_t removed_other() const { return removed_other_; }
+
+ private:
+  Status rebuild_neighbours();
+  Status check_stability(const IntegrationStats& is) const;
+
+  WorldSettings settings_;
+  ContactLawTable laws_;
+  BodyStore bodies_;
+  std::vector<Plane> planes_;
+  ConnectSprings springs_;
+  Structure structure_;
+  std::vector<std::unique_ptr<BodyForceField>> fields_;
+  JointTable joints_;
+  LoadEvaluator evaluator_;
+  NeighbourGrid grid_;
+  ContactCache cache_;
+  TimeStepReport report_;
+  StageProfile profile_;
+  ContactLoads contact_loads_;
+  bool prepared_ = false;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  double energy_in_ = 0.0;
+  double kinetic_ = 0.0;
+  double last_max_overlap_ = 0.0;
+  std::uint32_t last_worst_body_ = 0;
+  std::size_t last_touching_ = 0;
+  std::size_t last_structure_touching_ = 0;
+  std::size_t removed_downstream_ = 0;
+  std::size_t removed_other_ = 0;
+};
+
+}  // namespace sabodem

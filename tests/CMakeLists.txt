@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# One executable per layer; each test carries the layer's label so that `ctest -L verification`
+# (or unit, service, e2e, validation) selects it.
+function(sabodem_test name label)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${SABODEM_WARNINGS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+sabodem_test(engine_verification verification
+  SOURCES
+    verification/normal_impact_test.cc
+    verification/energy_momentum_test.cc
+    verification/friction_test.cc
+    verification/cylinder_contact_test.cc
+  LIBS sabodem_engine)

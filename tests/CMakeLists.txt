@@ -17,4 +17,12 @@ sabodem_test(engine_verification verification
     verification/energy_momentum_test.cc
     verification/friction_test.cc
     verification/cylinder_contact_test.cc
+    verification/statics_stability_test.cc
+    verification/rotation_test.cc
+    verification/determinism_rolling_test.cc
+  LIBS sabodem_engine)
+
+sabodem_test(engine_unit unit
+  SOURCES
+    unit/engine_unit_test.cc
   LIBS sabodem_engine)

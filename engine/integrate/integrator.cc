@@ -40,8 +40,8 @@ IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
       }
     } else {
       const Mat3& r0 = b.rotation[i];
-      const Vec3 ib = b.inertia_body[i];
-      const Vec3 l = r0 * ib.cwiseProduct(r0.transpose() * w) + b.torque[i] * dt;
+      Vec3& l = b.angular_momentum[i];
+      l += b.torque[i] * dt;
       const Vec3 w0 = omega_from_momentum(r0, ii, l);
       if (method == RotationMethod::kQuaternion) {
         const Quat q0 = b.orientation[i];

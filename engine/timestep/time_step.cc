@@ -14,11 +14,14 @@ double central_difference_critical_step(double w, double h) {
 }
 
 namespace {
+// The lightest mobile bodies of one material, and whether static elements (planes, fixed bodies)
+// of that material exist, so that body-body and body-wall pairs get their own estimate.
 struct Lightest {
-  double inv_mass = 0.0;  // largest 1/m of the material's bodies
-  double rot = 0.0;       // largest 1/m + l^2/I (tangential mode)
-  bool boulder = false;   // a boulder has this material (so the material is in contact pairs)
-  bool present = false;
+  double inv_mass = 0.0;   // largest 1/m of the material's mobile bodies
+  double rot = 0.0;        // largest 1/m + l^2/I (tangential mode)
+  std::size_t mobile = 0;  // number of mobile bodies
+  bool boulder = false;    // a boulder has this material (so it takes part in contacts)
+  bool has_static = false;
 };
 }  // namespace
 
@@ -36,43 +39,49 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
       return Error::invalid("material",
                             "body material id " + std::to_string(m) + " has no contact law");
     Lightest& l = light[m];
-    l.present = true;
     if (b.kind[i] == BodyKind::kBoulder) l.boulder = true;
-    if (b.inv_mass[i] == 0.0) continue;
+    if (b.inv_mass[i] == 0.0) {
+      l.has_static = true;
+      continue;
+    }
+    ++l.mobile;
     const double reach = b.radius[i] + b.half_length[i];
     l.inv_mass = std::max(l.inv_mass, b.inv_mass[i]);
     l.rot = std::max(l.rot, b.inv_mass[i] + reach * reach * b.inv_inertia_body[i].maxCoeff());
   }
   for (const Plane& p : planes) {
     if (p.material >= nm) return Error::invalid("material", "plane material has no contact law");
-    light[p.material].present = true;
+    light[p.material].has_static = true;
   }
 
   rep.contact_critical_s = inf;
+  auto consider = [&](const ContactParams& p, double inv_m, double rot) {
+    const double wn = std::sqrt(p.normal_stiffness * inv_m);
+    // damping ratio of the lightest pair; the mass-proportional part gamma m_eff adds gamma/(2 w)
+    const double hn = p.normal_damping_ratio + p.normal_damping_rate / (2.0 * wn);
+    const double dtn = central_difference_critical_step(wn, hn);
+    if (dtn < rep.contact_critical_s) {
+      rep.contact_critical_s = dtn;
+      rep.limited_by = "contacts (normal)";
+    }
+    if (p.tangential_stiffness > 0.0) {
+      const double wt = std::sqrt(p.tangential_stiffness * rot);
+      const double dtt = central_difference_critical_step(wt, p.tangential_damping_ratio);
+      if (dtt < rep.contact_critical_s) {
+        rep.contact_critical_s = dtt;
+        rep.limited_by = "contacts (tangential)";
+      }
+    }
+  };
   for (int ma = 0; ma < nm; ++ma) {
-    if (!light[ma].boulder) continue;
+    if (!light[ma].boulder || light[ma].mobile == 0) continue;
     for (int mb = 0; mb < nm; ++mb) {
-      if (!light[mb].present) continue;
       const ContactParams& p = laws.get(ma, mb);
-      const double inv_m = light[ma].inv_mass + light[mb].inv_mass;
-      if (inv_m == 0.0) continue;
-      const double wn = std::sqrt(p.normal_stiffness * inv_m);
-      // damping ratio of the lightest pair; the mass-proportional part gamma m_eff contributes
-      // gamma / (2 w)
-      const double hn = p.normal_damping_ratio + p.normal_damping_rate / (2.0 * wn);
-      const double dtn = central_difference_critical_step(wn, hn);
-      if (dtn < rep.contact_critical_s) {
-        rep.contact_critical_s = dtn;
-        rep.limited_by = "contacts (normal)";
-      }
-      if (p.tangential_stiffness > 0.0) {
-        const double wt = std::sqrt(p.tangential_stiffness * (light[ma].rot + light[mb].rot));
-        const double dtt = central_difference_critical_step(wt, p.tangential_damping_ratio);
-        if (dtt < rep.contact_critical_s) {
-          rep.contact_critical_s = dtt;
-          rep.limited_by = "contacts (tangential)";
-        }
-      }
+      const std::size_t others = light[mb].mobile - (ma == mb ? 1 : 0);
+      if (light[mb].mobile > 0 && others > 0)  // two mobile bodies
+        consider(p, light[ma].inv_mass + light[mb].inv_mass, light[ma].rot + light[mb].rot);
+      if (light[mb].has_static)  // against a wall or fixed element
+        consider(p, light[ma].inv_mass, light[ma].rot);
     }
   }
 

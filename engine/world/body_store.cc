@@ -8,12 +8,17 @@ namespace {
 bool finite(const Vec3& v) {
   return v.allFinite();
 }
+Vec3 momentum_of(const Quat& q, const Vec3& inertia, const Vec3& w) {
+  const Mat3 r = q.toRotationMatrix();
+  return r * inertia.cwiseProduct(r.transpose() * w);
+}
 }  // namespace
 
 void BodyStore::reserve(std::size_t n) {
   position.reserve(n);
   velocity.reserve(n);
   angular_velocity.reserve(n);
+  angular_momentum.reserve(n);
   force.reserve(n);
   torque.reserve(n);
   orientation.reserve(n);
@@ -75,6 +80,7 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
   position.push_back(d.position);
   velocity.push_back(d.fixed ? Vec3::Zero() : d.velocity);
   angular_velocity.push_back(d.fixed ? Vec3::Zero() : d.angular_velocity);
+  angular_momentum.push_back(momentum_of(q, inertia, angular_velocity.back()));
   force.push_back(Vec3::Zero());
   torque.push_back(Vec3::Zero());
   orientation.push_back(q);
@@ -109,6 +115,7 @@ bool BodyStore::remove_boulder(std::size_t i) {
   move_last(position);
   move_last(velocity);
   move_last(angular_velocity);
+  move_last(angular_momentum);
   move_last(force);
   move_last(torque);
   move_last(orientation);
@@ -135,6 +142,13 @@ bool BodyStore::remove_boulder(std::size_t i) {
 Mat3 BodyStore::inv_inertia_world(std::size_t i) const {
   const Mat3& r = rotation[i];
   return r * inv_inertia_body[i].asDiagonal() * r.transpose();
+}
+
+void BodyStore::sync_angular_momentum() {
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Mat3& r = rotation[i];
+    angular_momentum[i] = r * inertia_body[i].cwiseProduct(r.transpose() * angular_velocity[i]);
+  }
 }
 
 double BodyStore::kinetic_energy(std::size_t i) const {

@@ -49,12 +49,18 @@ class BodyStore {
 
   // World-frame inverse inertia tensor of body i (R I^-1 R^T).
   Mat3 inv_inertia_world(std::size_t i) const;
+  // Sets angular_momentum from angular_velocity for every body (after editing velocities).
+  void sync_angular_momentum();
   double kinetic_energy(std::size_t i) const;
 
   // ---- hot state (read or written every step) ----
   std::vector<Vec3> position;
   std::vector<Vec3> velocity;          // at the half step (leapfrog)
   std::vector<Vec3> angular_velocity;  // world frame, at the half step
+  // World-frame angular momentum at the half step: the integrated quantity for bodies with unequal
+  // principal inertias (angular_velocity is derived from it), so that a drifting orientation can
+  // never feed back into L. World::prepare() sets it from angular_velocity.
+  std::vector<Vec3> angular_momentum;
   std::vector<Vec3> force;
   std::vector<Vec3> torque;
   std::vector<Quat> orientation;

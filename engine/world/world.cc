@@ -26,6 +26,7 @@ Status World::prepare() {
   auto rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
   if (!rep) return rep.error();
   report_ = *rep;
+  bodies_.sync_angular_momentum();
   kinetic_ = 0.0;
   for (std::size_t i = 0; i < bodies_.size(); ++i) kinetic_ += bodies_.kinetic_energy(i);
   energy_in_ = kinetic_;
@@ -69,14 +70,8 @@ Status World::step() {
       bodies_.torque[i] = bodies_.external_torque[i];
     }
     for (auto& f : fields_) f->apply(bodies_, time_, dt);
-    // work put in by body forces over this step (velocities at the half step): the energy budget
-    double power = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (bodies_.inv_mass[i] == 0.0) continue;
-      power += bodies_.force[i].dot(bodies_.velocity[i]) +
-               bodies_.torque[i].dot(bodies_.angular_velocity[i]);
-    }
-    if (power > 0.0) energy_in_ += power * dt;
+    body_force_ = bodies_.force;  // kept apart for the energy budget
+    body_torque_ = bodies_.torque;
     springs_.compute(bodies_);
   }
   {
@@ -87,6 +82,25 @@ Status World::step() {
     last_worst_body_ = cs.worst_body;
     last_touching_ = cs.touching;
     last_structure_touching_ = cs.structure_touching;
+  }
+  {
+    // Work of the body forces over this step: in leapfrog the displacement is exactly
+    // v_{n+1/2} dt, so W = F_n . (v_{n-1/2} + F_total dt / m) dt. Only positive work counts, which
+    // keeps the budget an upper bound on the energy the scene can have.
+    StageProfile::Scope scope(profile_, Stage::kObserve);
+    double work = 0.0;
+    for (std::size_t i = 0; i < bodies_.size(); ++i) {
+      const double im = bodies_.inv_mass[i];
+      if (im == 0.0) continue;
+      const Vec3 v_next = bodies_.velocity[i] + bodies_.force[i] * (im * dt);
+      work += body_force_[i].dot(v_next) * dt;
+      if (body_torque_[i].squaredNorm() > 0.0) {
+        const Vec3 w_next =
+            bodies_.angular_velocity[i] + bodies_.inv_inertia_world(i) * bodies_.torque[i] * dt;
+        work += body_torque_[i].dot(w_next) * dt;
+      }
+    }
+    if (work > 0.0) energy_in_ += work;
   }
   IntegrationStats is;
   {

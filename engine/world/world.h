@@ -130,6 +130,7 @@ class World {
   TimeStepReport report_;
   StageProfile profile_;
   ContactLoads contact_loads_;
+  std::vector<Vec3> body_force_, body_torque_;  // scratch: this step's non-contact forces
   bool prepared_ = false;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

@@ -1,0 +1,124 @@
+// Statics and stability: a settled pile's floor reaction equals its weight; the integrator's
+// measured stability limit matches 2/w0 (sqrt(1+h^2) - h), a step above it stops the run with an
+// instability error naming step and time, and the automatic step sits below it by the stated
+// fraction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "engine/core/random.h"
+#include "tests/support/closed_forms.h"
+#include "tests/support/scenes.h"
+
+namespace sabodem::testing {
+namespace {
+
+TEST(Statics, SettledPileFloorReactionEqualsWeight) {
+  ContactParams law;  // paper's law plus rolling resistance so the pile comes to rest
+  law.rolling_friction = 0.1;
+  law.tangential_damping_ratio = 0.3;
+  World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
+  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  Random rng(7);
+  double weight = 0.0;
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) {
+        const double r = rng.uniform(0.015, 0.02);
+        const Vec3 x(0.042 * i + rng.uniform(-1e-3, 1e-3), 0.042 * j + rng.uniform(-1e-3, 1e-3),
+                     0.021 + 0.042 * k);
+        const std::uint32_t s = add_sphere(w, x, r);
+        weight += w.bodies().mass[s] * 9.81;
+      }
+  ASSERT_TRUE(w.prepare().ok());
+  std::printf("pile of %zu spheres, auto dt = %.3g s (%s)\n", w.bodies().size(), w.dt(),
+              w.time_step().limited_by.c_str());
+  while (w.time() < 3.0) ASSERT_TRUE(w.step().ok());
+  const double reaction = w.contact_loads().plane[0].z();
+  std::printf("floor reaction %.6f N, weight %.6f N, kinetic energy %.2e J\n", -reaction, weight,
+              w.kinetic_energy());
+  EXPECT_NEAR(-reaction, weight, 1e-3 * weight);
+}
+
+// Sphere resting on a plane, no friction: a single normal oscillator of w0 = sqrt(K_n / m).
+// Released a millionth of its sag away from rest, so a growing mode needs ~10^6 before the clipped
+// dashpot saturates it.
+struct Oscillation {
+  Status status;
+  double growth;  // largest |overlap - sag| over the last 500 steps / over the first 10
+};
+Oscillation run_resting_sphere(double dt, double h, int steps, bool allow_above,
+                               bool energy_check = true) {
+  const double r = 0.0175;
+  ContactParams law = frictionless(1e6, h);
+  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
+  s.time_step.allow_above_critical = allow_above;
+  if (!energy_check) s.stability.energy_budget_factor = 1e300;
+  World w(s, ContactLawTable(1, law));
+  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const double sag = m * 9.81 / 1e6;
+  const std::uint32_t id = add_sphere(w, Vec3(0, 0, r - (1.0 - 1e-6) * sag), r);
+  if (Status st = w.prepare(); !st) return {st, 0.0};
+  double early = 0.0, late = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    if (Status st = w.step(); !st) return {st, 0.0};
+    const double a = std::abs(r - w.bodies().position[id].z() - sag);
+    if (i < 10) early = std::max(early, a);
+    if (i >= steps - 500) late = std::max(late, a);
+  }
+  return {Status(), late / early};
+}
+
+// Linear stability is what the formula states: a small perturbation must not grow. (A large one
+// saturates where the clipped dashpot stops pulling, which would hide the instability.)
+bool stable(double dt, double h) {
+  const Oscillation o = run_resting_sphere(dt, h, 3000, true, /*energy_check=*/false);
+  return o.status.ok() && o.growth < 1.5;
+}
+
+TEST(Stability, MeasuredCriticalStepMatchesCentralDifferenceLimit) {
+  const double r = 0.0175;
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const double w0 = std::sqrt(1e6 / m);
+  for (double h : {0.0, 0.2, 0.8}) {
+    const double theory = central_difference_limit(w0, h);
+    double lo = 0.5 * theory, hi = 2.0 * theory;
+    for (int it = 0; it < 14; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (stable(mid, h) ? lo : hi) = mid;
+    }
+    const double measured = 0.5 * (lo + hi);
+    std::printf("h=%.1f: measured critical step %.4e s, 2/w0 (sqrt(1+h^2)-h) = %.4e s (%.2f %%)\n",
+                h, measured, theory, 100.0 * (measured / theory - 1.0));
+    EXPECT_NEAR(measured, theory, 0.10 * theory);
+    // and the default run (energy check on) is not stopped below the limit's 0.7
+    EXPECT_TRUE(run_resting_sphere(0.7 * theory, h, 4000, true).status.ok());
+
+    // 1.5 x above: the run stops with an instability error that names the step and the time
+    const Status above = run_resting_sphere(1.5 * measured, h, 4000, true).status;
+    ASSERT_FALSE(above.ok());
+    EXPECT_EQ(above.error().code, ErrorCode::kInstability);
+    EXPECT_NE(above.error().message.find("at step "), std::string::npos);
+    EXPECT_NE(above.error().message.find("(t = "), std::string::npos);
+    std::printf("  at 1.5 x: %s\n", above.error().message.c_str());
+
+    // without the study flag the case is refused before it starts, naming the field
+    const Status refused = run_resting_sphere(1.5 * measured, h, 1, false).status;
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(refused.error().field, "numerics.time_step_s");
+
+    // the automatic step is the stated fraction of the limit, below the measured one
+    World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, frictionless(1e6, h)));
+    w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+    add_sphere(w, Vec3(0, 0, r), r);
+    ASSERT_TRUE(w.prepare().ok());
+    EXPECT_NEAR(w.dt(), w.settings().time_step.contact_fraction * theory, 1e-9 * theory);
+    EXPECT_LT(w.dt(), measured);
+  }
+}
+
+}  // namespace
+}  // namespace sabodem::testing

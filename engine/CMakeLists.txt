@@ -21,4 +21,7 @@ add_library(sabodem_engine
 target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(sabodem_engine PRIVATE ${SABODEM_WARNINGS})
+# sqrt() without the errno branch: the engine never reads errno, and the branch sits in every
+# contact. Results are unchanged (IEEE sqrt is exact either way).
+target_compile_options(sabodem_engine PRIVATE -fno-math-errno)
 # Eigen's own assertions stay on in Debug only; Release is -O3 -DNDEBUG

@@ -26,3 +26,9 @@ sabodem_test(engine_unit unit
   SOURCES
     unit/engine_unit_test.cc
   LIBS sabodem_engine)
+
+# Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).
+add_executable(bench_engine bench/bench_engine.cc bench/chute_scene.cc)
+target_link_libraries(bench_engine PRIVATE sabodem_engine)
+target_include_directories(bench_engine PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})

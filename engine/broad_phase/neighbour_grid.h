@@ -31,6 +31,8 @@ class NeighbourGrid {
                const Periodicity& periodic, ContactCache& cache);
 
   std::size_t builds() const { return builds_; }
+  const std::vector<Vec3>& reference_positions() const { return position_at_build_; }
+  const std::vector<Vec3>& reference_axes() const { return axis_at_build_; }
   double cell_size() const { return cell_size_; }
 
   // Bounding radius used for cylinders: a capsule of the cylinder's half length and radius.

@@ -15,6 +15,7 @@ void PairList::clear() {
   shear.clear();
   roll.clear();
   touching.clear();
+  dashpots.clear();
 }
 
 void PairList::push(std::uint32_t ia, std::uint32_t ib) {
@@ -23,6 +24,7 @@ void PairList::push(std::uint32_t ia, std::uint32_t ib) {
   shear.emplace_back(Vec3::Zero());
   roll.emplace_back(Vec3::Zero());
   touching.push_back(0);
+  dashpots.emplace_back();
 }
 
 void ContactCache::save_history(const BodyStore& bodies) {

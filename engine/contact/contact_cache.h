@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "engine/contact/linear_spring_dashpot.h"
 #include "engine/core/math.h"
 
 namespace sabodem {
@@ -19,6 +20,7 @@ struct PairList {
   std::vector<Vec3> shear;       // tangential spring history
   std::vector<Vec3> roll;        // rolling spring history
   std::vector<std::uint8_t> touching;
+  std::vector<Dashpots> dashpots;  // per pair, set after each rebuild (contact_solver.h)
 
   std::size_t size() const { return a.size(); }
   void clear();

@@ -34,7 +34,29 @@ inline double rolling_inertia(const BodyStore& b, std::uint32_t i, std::uint32_t
   return ii + ij > 0.0 ? 1.0 / (ii + ij) : 0.0;
 }
 
+inline double mass_of_pair(const BodyStore& b, std::uint32_t i, std::uint32_t j) {
+  return b.inv_mass[j] > 0.0 ? series(b.inv_mass[i], b.inv_mass[j]) : b.mass[i];
+}
+
 }  // namespace
+
+void prepare_dashpots(const BodyStore& b, const std::vector<Plane>& planes,
+                      const ContactLawTable& laws, ContactCache& cache) {
+  for (PairList* l : {&cache.sphere_sphere, &cache.sphere_cylinder}) {
+    for (std::size_t p = 0; p < l->size(); ++p) {
+      const std::uint32_t i = l->a[p], j = l->b[p];
+      const double r_eff = b.radius[i] * b.radius[j] / (b.radius[i] + b.radius[j]);
+      l->dashpots[p] = contact_dashpots(laws.get(b.material[i], b.material[j]),
+                                        mass_of_pair(b, i, j), rolling_inertia(b, i, j), r_eff);
+    }
+  }
+  PairList& l = cache.sphere_plane;
+  for (std::size_t p = 0; p < l.size(); ++p) {
+    const std::uint32_t i = l.a[p];
+    l.dashpots[p] = contact_dashpots(laws.get(b.material[i], planes[l.b[p]].material), b.mass[i],
+                                     rolling_inertia(b, i, UINT32_MAX), b.radius[i]);
+  }
+}
 
 ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInputs& in,
                             ContactLoads& loads) {
@@ -61,10 +83,9 @@ ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInpu
       k.velocity = (b.velocity[i] + b.angular_velocity[i].cross(g.arm_a)) -
                    (b.velocity[j] + b.angular_velocity[j].cross(g.arm_b));
       k.angular_velocity = b.angular_velocity[i] - b.angular_velocity[j];
-      k.m_eff = series(b.inv_mass[i], b.inv_mass[j]);
       k.r_eff = b.radius[i] * b.radius[j] / (b.radius[i] + b.radius[j]);
-      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, j) : 0.0;
-      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      const ContactResponse r =
+          linear_spring_dashpot(law, k, l.dashpots[p], dt, l.shear[p], l.roll[p]);
       l.touching[p] = 1;
       ++stats.touching;
       note_overlap(stats, g.overlap, std::min(b.radius[i], b.radius[j]), i);
@@ -91,10 +112,9 @@ ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInpu
       k.overlap = g.overlap;
       k.velocity = b.velocity[i] + b.angular_velocity[i].cross(g.arm_a);
       k.angular_velocity = b.angular_velocity[i];
-      k.m_eff = b.mass[i];
       k.r_eff = b.radius[i];
-      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, UINT32_MAX) : 0.0;
-      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      const ContactResponse r =
+          linear_spring_dashpot(law, k, l.dashpots[p], dt, l.shear[p], l.roll[p]);
       l.touching[p] = 1;
       ++stats.touching;
       note_overlap(stats, g.overlap, b.radius[i], i);
@@ -129,10 +149,9 @@ ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInpu
       k.velocity = (b.velocity[i] + b.angular_velocity[i].cross(g.arm_a)) -
                    (b.velocity[j] + b.angular_velocity[j].cross(g.arm_b));
       k.angular_velocity = b.angular_velocity[i] - b.angular_velocity[j];
-      k.m_eff = b.inv_mass[j] > 0.0 ? series(b.inv_mass[i], b.inv_mass[j]) : b.mass[i];
       k.r_eff = b.radius[i] * b.radius[j] / (b.radius[i] + b.radius[j]);
-      k.i_eff = law.rolling_friction > 0.0 ? rolling_inertia(b, i, j) : 0.0;
-      const ContactResponse r = linear_spring_dashpot(law, k, dt, l.shear[p], l.roll[p]);
+      const ContactResponse r =
+          linear_spring_dashpot(law, k, l.dashpots[p], dt, l.shear[p], l.roll[p]);
       l.touching[p] = 1;
       ++stats.touching;
       if (b.kind[j] != BodyKind::kBoulder) ++stats.structure_touching;

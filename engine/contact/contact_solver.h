@@ -37,6 +37,11 @@ struct ContactLoads {
   std::vector<Vec3> plane;
 };
 
+// After a neighbour rebuild: the dashpot coefficients of every candidate pair (they depend on the
+// pair's masses and law only).
+void prepare_dashpots(const BodyStore& bodies, const std::vector<Plane>& planes,
+                      const ContactLawTable& laws, ContactCache& cache);
+
 ContactStats solve_contacts(BodyStore& bodies, ContactCache& cache, const ContactInputs& in,
                             ContactLoads& loads);
 

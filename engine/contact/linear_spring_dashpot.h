@@ -27,10 +27,27 @@ struct ContactKinematics {
   double overlap;         // > 0 when touching [m]
   Vec3 velocity;          // velocity of a relative to b at the contact point
   Vec3 angular_velocity;  // omega_a - omega_b (rolling resistance only)
-  double m_eff;           // 1 / (1/m_a + 1/m_b)
   double r_eff;           // rolling radius R_a R_b / (R_a + R_b), or R_a against a wall
-  double i_eff;           // rolling inertia for the rolling dashpot
 };
+
+// Dashpot coefficients of one pair. They depend only on the pair's masses and law, so they are
+// computed once per neighbour rebuild (contact_dashpots) rather than with a square root per step.
+struct Dashpots {
+  double normal = 0.0;      // c_n [N s/m]
+  double tangential = 0.0;  // c_s [N s/m]
+  double rolling = 0.0;     // c_r [N m s/rad]
+};
+
+// m_eff = 1/(1/m_a + 1/m_b); i_eff likewise for the rolling dashpot; r_eff as above.
+inline Dashpots contact_dashpots(const ContactParams& p, double m_eff, double i_eff, double r_eff) {
+  Dashpots d;
+  d.normal = 2.0 * p.normal_damping_ratio * std::sqrt(m_eff * p.normal_stiffness) +
+             p.normal_damping_rate * m_eff;
+  d.tangential = 2.0 * p.tangential_damping_ratio * std::sqrt(m_eff * p.tangential_stiffness);
+  const double kr = p.rolling_stiffness_factor * p.tangential_stiffness * r_eff * r_eff;
+  d.rolling = 2.0 * p.rolling_damping_ratio * std::sqrt(i_eff * kr);
+  return d;
+}
 
 struct ContactResponse {
   Vec3 force = Vec3::Zero();           // on body a (b gets the opposite) at the contact point
@@ -50,22 +67,20 @@ inline Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
   return t;
 }
 
-inline ContactResponse linear_spring_dashpot(const ContactParams& p, const ContactKinematics& k,
-                                             double dt, Vec3& shear, Vec3& roll) {
+[[gnu::always_inline]] inline ContactResponse linear_spring_dashpot(const ContactParams& p,
+                                                                    const ContactKinematics& k,
+                                                                    const Dashpots& c, double dt,
+                                                                    Vec3& shear, Vec3& roll) {
   ContactResponse out;
   const Vec3& n = k.normal;
   const double vn = n.dot(k.velocity);  // < 0 while approaching
-  const double cn = 2.0 * p.normal_damping_ratio * std::sqrt(k.m_eff * p.normal_stiffness) +
-                    p.normal_damping_rate * k.m_eff;
+  const double cn = c.normal;
   const double fn = std::max(0.0, p.normal_stiffness * k.overlap - cn * vn);
   out.normal_force = fn;
 
   const Vec3 vt = k.velocity - vn * n;
   shear = rotate_into_tangent_plane(shear, n) + vt * dt;
-  const double ct =
-      p.tangential_damping_ratio > 0.0
-          ? 2.0 * p.tangential_damping_ratio * std::sqrt(k.m_eff * p.tangential_stiffness)
-          : 0.0;
+  const double ct = c.tangential;
   Vec3 ft = -p.tangential_stiffness * shear - ct * vt;
   const double cap = p.cohesion + p.friction * fn;
   const double ft2 = ft.squaredNorm();
@@ -82,9 +97,7 @@ inline ContactResponse linear_spring_dashpot(const ContactParams& p, const Conta
     const Vec3 w = k.angular_velocity - n * n.dot(k.angular_velocity);
     roll = rotate_into_tangent_plane(roll, n) + w * dt;
     const double kr = p.rolling_stiffness_factor * p.tangential_stiffness * k.r_eff * k.r_eff;
-    const double cr = p.rolling_damping_ratio > 0.0
-                          ? 2.0 * p.rolling_damping_ratio * std::sqrt(k.i_eff * kr)
-                          : 0.0;
+    const double cr = c.rolling;
     Vec3 m = -kr * roll - cr * w;
     const double mcap = p.rolling_friction * k.r_eff * fn;
     const double m2 = m.squaredNorm();

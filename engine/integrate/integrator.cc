@@ -13,29 +13,35 @@ Vec3 omega_from_momentum(const Mat3& r, const Vec3& inv_inertia, const Vec3& l) 
 
 }  // namespace
 
-IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
-                           const Periodicity& periodic) {
+IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in) {
   IntegrationStats stats;
+  const double dt = in.dt;
   const std::size_t n = b.size();
+  const bool watch = in.reference_position && in.reference_position->size() == n;
+  const double limit = in.rebuild_distance;
+  const double limit2 = limit * limit;
+  double work = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double im = b.inv_mass[i];
     if (im == 0.0) continue;  // fixed bodies never move
 
     Vec3& v = b.velocity[i];
     v += b.force[i] * (im * dt);
-    b.position[i] += v * dt;
-    periodic.wrap(b.position[i]);
+    if (in.body_force) work += (*in.body_force)[i].dot(v) * dt;
+    Vec3& x = b.position[i];
+    x += v * dt;
+    in.periodic.wrap(x);
 
     const Vec3& ii = b.inv_inertia_body[i];
     Vec3& w = b.angular_velocity[i];
     const bool isotropic = ii.x() == ii.y() && ii.y() == ii.z();
     if (isotropic) {
       w += b.torque[i] * (ii.x() * dt);
-      if (method == RotationMethod::kQuaternion) {
+      const bool turn = b.kind[i] != BodyKind::kBoulder || in.boulder_orientation;
+      if (turn && in.method == RotationMethod::kQuaternion) {
         b.orientation[i] = (quat_from_rotation_vector(w * dt) * b.orientation[i]).normalized();
-        // boulders need no matrix; structure spheres carry connect springs and do
         if (b.kind[i] != BodyKind::kBoulder) b.rotation[i] = b.orientation[i].toRotationMatrix();
-      } else {
+      } else if (turn) {
         b.rotation[i] = posture_matrix_update(b.rotation[i].transpose(), w * dt).transpose();
       }
     } else {
@@ -43,7 +49,7 @@ IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
       Vec3& l = b.angular_momentum[i];
       l += b.torque[i] * dt;
       const Vec3 w0 = omega_from_momentum(r0, ii, l);
-      if (method == RotationMethod::kQuaternion) {
+      if (in.method == RotationMethod::kQuaternion) {
         const Quat q0 = b.orientation[i];
         const Quat qmid = (quat_from_rotation_vector(0.5 * dt * w0) * q0).normalized();
         const Vec3 wmid = omega_from_momentum(qmid.toRotationMatrix(), ii, l);
@@ -55,8 +61,8 @@ IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
       w = omega_from_momentum(b.rotation[i], ii, l);
       b.axis[i] = b.rotation[i].col(0);
     }
+    if (in.body_torque) work += (*in.body_torque)[i].dot(w) * dt;
 
-    const Vec3& x = b.position[i];
     if (!std::isfinite(x.x() + x.y() + x.z() + v.x() + v.y() + v.z() + w.x() + w.y() + w.z())) {
       if (!stats.non_finite) stats.non_finite_body = static_cast<std::uint32_t>(i);
       stats.non_finite = true;
@@ -64,7 +70,23 @@ IntegrationStats integrate(BodyStore& b, double dt, RotationMethod method,
     stats.kinetic_energy +=
         isotropic ? 0.5 * (b.mass[i] * v.squaredNorm() + b.inertia_body[i].x() * w.squaredNorm())
                   : b.kinetic_energy(i);
+
+    if (watch && !stats.rebuild_due) {
+      const Vec3 d = in.periodic.min_image(x - (*in.reference_position)[i]);
+      if (b.half_length[i] == 0.0) {
+        stats.rebuild_due = d.squaredNorm() > limit2;
+      } else {
+        // the far end of a cylinder moves by the centre's motion plus its turn times its half
+        // length
+        stats.rebuild_due =
+            d.norm() + b.half_length[i] * (b.axis[i] - (*in.reference_axis)[i]).norm() > limit;
+      }
+    }
   }
+  // Work of this step: the displacement over the step is exactly v_{n+1/2} dt, so W = F . v dt
+  // with the velocity just updated. Only positive work counts, keeping the budget an upper bound.
+  stats.work = work > 0.0 ? work : 0.0;
+  if (!watch) stats.rebuild_due = true;
   return stats;
 }
 

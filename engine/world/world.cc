@@ -49,6 +49,8 @@ Status World::rebuild_neighbours() {
   }
   if (Status s = grid_.build(bodies_, planes_, settings_.periodic, cache_); !s) return s;
   cache_.restore_history(bodies_);
+  prepare_dashpots(bodies_, planes_, laws_, cache_);
+  rebuild_due_ = false;
   return {};
 }
 
@@ -57,7 +59,8 @@ Status World::step() {
   const double dt = report_.dt_s;
   {
     StageProfile::Scope scope(profile_, Stage::kNeighbours);
-    if (grid_.needs_rebuild(bodies_, settings_.periodic)) {
+    // the integrate pass of the previous step tracked how far bodies moved since the last build
+    if (rebuild_due_ || grid_.reference_positions().size() != bodies_.size()) {
       if (Status s = rebuild_neighbours(); !s) return s;
     }
   }
@@ -70,7 +73,7 @@ Status World::step() {
       bodies_.torque[i] = bodies_.external_torque[i];
     }
     for (auto& f : fields_) f->apply(bodies_, time_, dt);
-    body_force_ = bodies_.force;  // kept apart for the energy budget
+    body_force_ = bodies_.force;  // kept apart: the energy budget counts their work
     body_torque_ = bodies_.torque;
     springs_.compute(bodies_);
   }
@@ -83,30 +86,23 @@ Status World::step() {
     last_touching_ = cs.touching;
     last_structure_touching_ = cs.structure_touching;
   }
-  {
-    // Work of the body forces over this step: in leapfrog the displacement is exactly
-    // v_{n+1/2} dt, so W = F_n . (v_{n-1/2} + F_total dt / m) dt. Only positive work counts, which
-    // keeps the budget an upper bound on the energy the scene can have.
-    StageProfile::Scope scope(profile_, Stage::kObserve);
-    double work = 0.0;
-    for (std::size_t i = 0; i < bodies_.size(); ++i) {
-      const double im = bodies_.inv_mass[i];
-      if (im == 0.0) continue;
-      const Vec3 v_next = bodies_.velocity[i] + bodies_.force[i] * (im * dt);
-      work += body_force_[i].dot(v_next) * dt;
-      if (body_torque_[i].squaredNorm() > 0.0) {
-        const Vec3 w_next =
-            bodies_.angular_velocity[i] + bodies_.inv_inertia_world(i) * bodies_.torque[i] * dt;
-        work += body_torque_[i].dot(w_next) * dt;
-      }
-    }
-    if (work > 0.0) energy_in_ += work;
-  }
   IntegrationStats is;
   {
     StageProfile::Scope scope(profile_, Stage::kIntegrate);
-    is = integrate(bodies_, dt, settings_.rotation, settings_.periodic);
+    IntegrationInputs in;
+    in.dt = dt;
+    in.method = settings_.rotation;
+    in.periodic = settings_.periodic;
+    in.boulder_orientation = settings_.boulder_orientation;
+    in.body_force = &body_force_;
+    in.body_torque = &body_torque_;
+    in.reference_position = &grid_.reference_positions();
+    in.reference_axis = &grid_.reference_axes();
+    in.rebuild_distance = 0.5 * settings_.broad_phase.skin;
+    is = integrate(bodies_, in);
     kinetic_ = is.kinetic_energy;
+    energy_in_ += is.work;
+    rebuild_due_ = is.rebuild_due;
   }
   time_ = static_cast<double>(++steps_) * dt;
   {

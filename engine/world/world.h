@@ -57,6 +57,8 @@ struct WorldSettings {
   TimeStepSettings time_step;
   StabilitySettings stability;
   Periodicity periodic;
+  // Integrate boulders' orientation (spheres: it enters no force; only output wants it).
+  bool boulder_orientation = false;
   // Boulders whose centre leaves this box are removed at the next neighbour rebuild (outflow);
   // leaving through hi.x counts as "downstream".
   bool remove_outside = false;
@@ -132,6 +134,7 @@ class World {
   ContactLoads contact_loads_;
   std::vector<Vec3> body_force_, body_torque_;  // scratch: this step's non-contact forces
   bool prepared_ = false;
+  bool rebuild_due_ = true;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
   double energy_in_ = 0.0;

@@ -17,6 +17,8 @@ add_library(sabodem_engine
   timestep/time_step.cc
   observe/stage_profile.cc
   observe/load_evaluator.cc
+  scene/frame_builder.cc
+  scene/dam_builder.cc
 )
 target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)

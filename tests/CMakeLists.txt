@@ -20,11 +20,14 @@ sabodem_test(engine_verification verification
     verification/statics_stability_test.cc
     verification/rotation_test.cc
     verification/determinism_rolling_test.cc
+    verification/frame_test.cc
+    verification/dam_test.cc
   LIBS sabodem_engine)
 
 sabodem_test(engine_unit unit
   SOURCES
     unit/engine_unit_test.cc
+    unit/dam_unit_test.cc
   LIBS sabodem_engine)
 
 # Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).

@@ -1,6 +1,8 @@
 #include "engine/bonds/connect_springs.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -31,9 +33,9 @@ double PipeSection::shear_coefficient() const {
 SpringStiffness PipeSection::spring_over(double length) const {
   SpringStiffness k;
   k.axial = youngs_modulus * area() / length;
-  k.shear = shear_coefficient() * shear_modulus * area() / length;
+  k.shear_y = k.shear_z = shear_coefficient() * shear_modulus * area() / length;
   k.torsion = shear_modulus * polar_moment() / length;
-  k.bending = youngs_modulus * second_moment() / length;
+  k.bending_y = k.bending_z = youngs_modulus * second_moment() / length;
   return k;
 }
 
@@ -58,7 +60,7 @@ Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpri
   if (bs.inv_mass[d.body_a] == 0.0 && bs.inv_mass[d.body_b] == 0.0)
     return Error::invalid("body", "connect spring between two fixed bodies");
   const SpringStiffness& k = d.stiffness;
-  for (double v : {k.axial, k.shear, k.torsion, k.bending})
+  for (double v : {k.axial, k.shear_y, k.shear_z, k.torsion, k.bending_y, k.bending_z})
     if (!(v >= 0.0) || !std::isfinite(v))
       return Error::invalid("stiffness", "connect spring stiffness must be finite and >= 0");
   if (!(d.damping_ratio >= 0.0))
@@ -87,9 +89,10 @@ Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpri
   const double ib = bs.inv_mass[d.body_b] > 0.0 ? 1.0 / min_inertia(bs, d.body_b) : 0.0;
   const double inertia = series(ia, ib);
   const double z2 = 2.0 * d.damping_ratio;
-  damping.push_back(SpringStiffness{z2 * std::sqrt(m * k.axial), z2 * std::sqrt(m * k.shear),
-                                    z2 * std::sqrt(inertia * k.torsion),
-                                    z2 * std::sqrt(inertia * k.bending)});
+  damping.push_back(SpringStiffness{
+      z2 * std::sqrt(m * k.axial), z2 * std::sqrt(m * k.shear_y), z2 * std::sqrt(m * k.shear_z),
+      z2 * std::sqrt(inertia * k.torsion), z2 * std::sqrt(inertia * k.bending_y),
+      z2 * std::sqrt(inertia * k.bending_z)});
   member.push_back(d.member);
   role.push_back(d.role);
   damping_ratio.push_back(d.damping_ratio);
@@ -126,11 +129,8 @@ void ConnectSprings::compute(BodyStore& bs) {
 
     const SpringStiffness& k = stiffness[s];
     const SpringStiffness& c = damping[s];
-    const Vec3 fl(-k.axial * u.x() - c.axial * v.x(), -k.shear * u.y() - c.shear * v.y(),
-                  -k.shear * u.z() - c.shear * v.z());
-    const Vec3 ml(-k.torsion * theta.x() - c.torsion * w.x(),
-                  -k.bending * theta.y() - c.bending * w.y(),
-                  -k.bending * theta.z() - c.bending * w.z());
+    const Vec3 fl = -(k.translational().cwiseProduct(u) + c.translational().cwiseProduct(v));
+    const Vec3 ml = -(k.rotational().cwiseProduct(theta) + c.rotational().cwiseProduct(w));
     const Vec3 fg = f * fl;
     const Vec3 mg = f * ml;
     const Vec3 p = 0.5 * (pa + pb);
@@ -154,45 +154,128 @@ double ConnectSprings::max_damping_ratio() const {
                                : *std::max_element(damping_ratio.begin(), damping_ratio.end());
 }
 
+namespace {
+// Stiffness of spring s in the 12 dofs (u_a, theta_a, u_b, theta_b), mass-scaled: S = D K D with
+// D = blockdiag(m^-1/2 I, R I_body^-1/2 R^T) per body (the exact M^-1/2 of a rigid body), zero for
+// fixed bodies. The eigenvalues of the assembled S are the squared natural frequencies.
+Eigen::Matrix<double, 12, 12> scaled_block(const ConnectSprings& sp, const BodyStore& bs,
+                                           std::size_t s, bool dashpots = false) {
+  const std::uint32_t ia = sp.a[s], ib = sp.b[s];
+  const Mat3& f = sp.frame[s];
+  const Vec3 la = sp.point[s] - bs.position[ia];
+  const Vec3 lb = sp.point[s] - bs.position[ib];
+  Eigen::Matrix<double, 3, 12> bt = Eigen::Matrix<double, 3, 12>::Zero();
+  Eigen::Matrix<double, 3, 12> br = Eigen::Matrix<double, 3, 12>::Zero();
+  bt.block<3, 3>(0, 0) = -Mat3::Identity();
+  bt.block<3, 3>(0, 3) = skew(la);
+  bt.block<3, 3>(0, 6) = Mat3::Identity();
+  bt.block<3, 3>(0, 9) = -skew(lb);
+  br.block<3, 3>(0, 3) = -Mat3::Identity();
+  br.block<3, 3>(0, 9) = Mat3::Identity();
+  const SpringStiffness& k = dashpots ? sp.damping[s] : sp.stiffness[s];
+  const Mat3 kt = f * k.translational().asDiagonal() * f.transpose();
+
+  const Mat3 kr = f * k.rotational().asDiagonal() * f.transpose();
+  const Eigen::Matrix<double, 12, 12> kmat = bt.transpose() * kt * bt + br.transpose() * kr * br;
+  Eigen::Matrix<double, 12, 12> d = Eigen::Matrix<double, 12, 12>::Zero();
+  const std::uint32_t body[2] = {ia, ib};
+  for (int e = 0; e < 2; ++e) {
+    const std::uint32_t i = body[e];
+    if (bs.inv_mass[i] == 0.0) continue;
+    d.block<3, 3>(6 * e, 6 * e) = Mat3::Identity() / std::sqrt(bs.mass[i]);
+    const Mat3& r = bs.rotation[i];
+    d.block<3, 3>(6 * e + 3, 6 * e + 3) =
+        r * bs.inertia_body[i].cwiseInverse().cwiseSqrt().asDiagonal() * r.transpose();
+  }
+  return d * kmat * d;
+}
+}  // namespace
+
+ConnectSprings::Mode ConnectSprings::highest_mode(const BodyStore& bs, int iterations) const {
+  if (a.empty()) return {};
+  std::vector<Eigen::Matrix<double, 12, 12>> blocks(a.size());
+
+  for (std::size_t s = 0; s < a.size(); ++s) blocks[s] = scaled_block(*this, bs, s);
+  // dofs of the bodies the springs touch, numbered compactly
+  std::vector<std::int64_t> slot(bs.size(), -1);
+  std::size_t bodies_in = 0;
+  for (std::size_t s = 0; s < a.size(); ++s)
+    for (std::uint32_t i : {a[s], b[s]})
+      if (slot[i] < 0) slot[i] = static_cast<std::int64_t>(bodies_in++);
+  const std::size_t n = 6 * bodies_in;
+  auto dof = [&](std::uint32_t body, int k) {
+    return static_cast<Eigen::Index>(6 * slot[body] + k);
+  };
+  if (n <= 2400) {
+    // a frame of a few hundred elements: assemble and solve the symmetric eigenproblem exactly
+    const auto nn = static_cast<Eigen::Index>(n);
+    Eigen::MatrixXd k = Eigen::MatrixXd::Zero(nn, nn), c = Eigen::MatrixXd::Zero(nn, nn);
+    for (std::size_t s = 0; s < a.size(); ++s) {
+      const std::uint32_t body[2] = {a[s], b[s]};
+      const Eigen::Matrix<double, 12, 12> cs = scaled_block(*this, bs, s, true);
+      for (int r = 0; r < 12; ++r)
+        for (int q = 0; q < 12; ++q) {
+          k(dof(body[r / 6], r % 6), dof(body[q / 6], q % 6)) += blocks[s](r, q);
+          c(dof(body[r / 6], r % 6), dof(body[q / 6], q % 6)) += cs(r, q);
+        }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(k);
+    const Eigen::Index top = nn - 1;  // eigenvalues come sorted ascending
+    Mode mode;
+    mode.frequency = std::sqrt(std::max(0.0, eig.eigenvalues()[top]));
+    // the top mode's own damping ratio, phi^T C phi = 2 zeta w (mass-scaled, unit phi): the
+    // dashpots of a frame damp its highest mode more than their nominal ratio says
+    const Eigen::VectorXd phi = eig.eigenvectors().col(top);
+    if (mode.frequency > 0.0) mode.damping_ratio = phi.dot(c * phi) / (2.0 * mode.frequency);
+    return mode;
+  }
+
+  auto multiply = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+    y.setZero(static_cast<Eigen::Index>(n));
+    for (std::size_t s = 0; s < a.size(); ++s) {
+      Eigen::Matrix<double, 12, 1> xs;
+      const std::uint32_t body[2] = {a[s], b[s]};
+      for (int r = 0; r < 12; ++r) xs[r] = x[dof(body[r / 6], r % 6)];
+      const Eigen::Matrix<double, 12, 1> ys = blocks[s] * xs;
+      for (int r = 0; r < 12; ++r) y[dof(body[r / 6], r % 6)] += ys[r];
+    }
+  };
+  // deterministic start vector with every component present
+  Eigen::VectorXd x(static_cast<Eigen::Index>(n)), y;
+  for (std::size_t i = 0; i < n; ++i) x[i] = 1.0 + 0.37 * std::sin(1.7 * static_cast<double>(i));
+  x.normalize();
+  double lambda = 0.0;
+  for (int it = 0; it < iterations; ++it) {
+    multiply(x, y);
+    const double next = x.dot(y);  // Rayleigh quotient: converges from below
+    const double norm = y.norm();
+    if (norm == 0.0) return {};
+    x = y / norm;
+    if (it > 200 && std::abs(next - lambda) < 1e-10 * next) {
+      lambda = next;
+      break;
+    }
+    lambda = next;
+  }
+  // the Rayleigh quotient approaches the top eigenvalue from below: the norm of the last product
+  // bounds it from above for a symmetric matrix and unit x, so take that
+  multiply(x, y);
+  Mode mode;
+  mode.frequency = std::sqrt(std::max(lambda, y.norm()));
+  mode.damping_ratio = max_damping_ratio();
+  return mode;
+}
+
 double ConnectSprings::max_frequency(const BodyStore& bs) const {
   if (a.empty()) return 0.0;
   // row sums of |M^-1/2 K M^-1/2| per (body, dof); structure bodies only
   std::vector<double> rows(6 * bs.size(), 0.0);
-  Eigen::Matrix<double, 12, 12> kmat;
-  Eigen::Matrix<double, 3, 12> bt, br;
   for (std::size_t s = 0; s < a.size(); ++s) {
-    const std::uint32_t ia = a[s], ib = b[s];
-    const Mat3& f = frame[s];
-    const Vec3 la = point[s] - bs.position[ia];
-    const Vec3 lb = point[s] - bs.position[ib];
-    bt.setZero();
-    br.setZero();
-    bt.block<3, 3>(0, 0) = -Mat3::Identity();
-    bt.block<3, 3>(0, 3) = skew(la);
-    bt.block<3, 3>(0, 6) = Mat3::Identity();
-    bt.block<3, 3>(0, 9) = -skew(lb);
-    br.block<3, 3>(0, 3) = -Mat3::Identity();
-    br.block<3, 3>(0, 9) = Mat3::Identity();
-    const SpringStiffness& k = stiffness[s];
-    const Mat3 kt = f * Vec3(k.axial, k.shear, k.shear).asDiagonal() * f.transpose();
-    const Mat3 kr = f * Vec3(k.torsion, k.bending, k.bending).asDiagonal() * f.transpose();
-    kmat = bt.transpose() * kt * bt + br.transpose() * kr * br;
-    double scale[12];
-    const std::uint32_t body[2] = {ia, ib};
-    for (int e = 0; e < 2; ++e) {
-      const std::uint32_t i = body[e];
-      const bool free = bs.inv_mass[i] > 0.0;
-      const double m = free ? bs.mass[i] : 0.0;
-      const double in = free ? min_inertia(bs, i) : 0.0;
-      for (int d = 0; d < 3; ++d) {
-        scale[6 * e + d] = free ? 1.0 / std::sqrt(m) : 0.0;
-        scale[6 * e + 3 + d] = free ? 1.0 / std::sqrt(in) : 0.0;
-      }
-    }
+    const Eigen::Matrix<double, 12, 12> kmat = scaled_block(*this, bs, s);
+    const std::uint32_t body[2] = {a[s], b[s]};
     for (int r = 0; r < 12; ++r) {
-      if (scale[r] == 0.0) continue;
       double sum = 0.0;
-      for (int c = 0; c < 12; ++c) sum += std::abs(kmat(r, c)) * scale[r] * scale[c];
+      for (int c = 0; c < 12; ++c) sum += std::abs(kmat(r, c));
       rows[6 * body[r / 6] + r % 6] += sum;
     }
   }

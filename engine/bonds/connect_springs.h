@@ -25,11 +25,20 @@
 
 namespace sabodem {
 
+// Six stiffnesses, diagonal in the spring's local frame (x = member axis).
 struct SpringStiffness {
-  double axial = 0.0;    // [N/m]
-  double shear = 0.0;    // [N/m], both transverse directions
-  double torsion = 0.0;  // [N m/rad]
-  double bending = 0.0;  // [N m/rad], both transverse axes
+  double axial = 0.0;      // [N/m]
+  double shear_y = 0.0;    // [N/m]
+  double shear_z = 0.0;    // [N/m]
+  double torsion = 0.0;    // [N m/rad]
+  double bending_y = 0.0;  // [N m/rad], about local y
+  double bending_z = 0.0;  // [N m/rad], about local z
+
+  Vec3 translational() const { return Vec3(axial, shear_y, shear_z); }
+  Vec3 rotational() const { return Vec3(torsion, bending_y, bending_z); }
+  static SpringStiffness from(const Vec3& t, const Vec3& r) {
+    return {t.x(), t.y(), t.z(), r.x(), r.y(), r.z()};
+  }
 };
 
 // Stiffness of a pipe (or solid rod when inner_diameter = 0) of the given length, Timoshenko
@@ -78,6 +87,17 @@ class ConnectSprings {
   // Upper bound on the highest natural frequency of the spring network (Gershgorin's circle
   // theorem on M^-1/2 K M^-1/2, K linearised at the current configuration) [rad/s].
   double max_frequency(const BodyStore& bodies) const;
+  // The highest natural frequency itself [rad/s]: the top eigenvalue of M^-1/2 K M^-1/2 (K
+  // linearised at the current configuration, M with each body's full inertia tensor), solved
+  // exactly for up to 400 bodies and by power iteration above that. Gershgorin's bound is
+  // rigorous but 20-60 % high on a frame; this is what the time step uses.
+  struct Mode {
+    double frequency = 0.0;      // [rad/s]
+    double damping_ratio = 0.0;  // of that mode, from the springs' dashpots
+  };
+  Mode highest_mode(const BodyStore& bodies, int iterations = 2000) const;
+  double highest_frequency(const BodyStore& bodies) const { return highest_mode(bodies).frequency; }
+
   double max_damping_ratio() const;
 
   // ---- definition (hot) ----
@@ -86,7 +106,7 @@ class ConnectSprings {
   std::vector<Mat3> frame_a;        // spring frame (columns x, y, z) in body a's frame
   std::vector<Mat3> rest_rotation;  // R_a^T R_b at creation
   std::vector<SpringStiffness> stiffness;
-  std::vector<SpringStiffness> damping;  // dashpot coefficients per mode
+  std::vector<SpringStiffness> damping;  // dashpot coefficients per mode, same layout
   // ---- cold ----
   std::vector<std::int32_t> member;
   std::vector<SpringRole> role;

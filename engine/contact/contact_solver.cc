@@ -58,6 +58,35 @@ void prepare_dashpots(const BodyStore& b, const std::vector<Plane>& planes,
   }
 }
 
+double contact_elastic_energy(const BodyStore& b, const ContactCache& cache,
+                              const ContactInputs& in) {
+  double e = 0.0;
+  ContactGeometry g;
+  const PairList& ss = cache.sphere_sphere;
+  for (std::size_t p = 0; p < ss.size(); ++p) {
+    const std::uint32_t i = ss.a[p], j = ss.b[p];
+    if (sphere_sphere(in.periodic.min_image(b.position[i] - b.position[j]), b.radius[i],
+                      b.radius[j], g))
+      e += 0.5 * in.laws.get(b.material[i], b.material[j]).normal_stiffness * g.overlap * g.overlap;
+  }
+  const PairList& sp = cache.sphere_plane;
+  for (std::size_t p = 0; p < sp.size(); ++p) {
+    const std::uint32_t i = sp.a[p];
+    const Plane& pl = in.planes[sp.b[p]];
+    if (sphere_plane(b.position[i], b.radius[i], pl, g))
+      e += 0.5 * in.laws.get(b.material[i], pl.material).normal_stiffness * g.overlap * g.overlap;
+  }
+  const PairList& sc = cache.sphere_cylinder;
+  for (std::size_t p = 0; p < sc.size(); ++p) {
+    const std::uint32_t i = sc.a[p], j = sc.b[p];
+    const CylinderShape c{b.axis[j], b.half_length[j], b.radius[j], b.node_start[j] >= 0,
+                          b.node_end[j] >= 0};
+    if (sphere_cylinder(in.periodic.min_image(b.position[i] - b.position[j]), b.radius[i], c, g))
+      e += 0.5 * in.laws.get(b.material[i], b.material[j]).normal_stiffness * g.overlap * g.overlap;
+  }
+  return e;
+}
+
 ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInputs& in,
                             ContactLoads& loads) {
   ContactStats stats;
@@ -72,7 +101,13 @@ ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInpu
     for (std::size_t p = 0; p < l.size(); ++p) {
       const std::uint32_t i = l.a[p], j = l.b[p];
       const Vec3 d = in.periodic.min_image(b.position[i] - b.position[j]);
-      if (!sphere_sphere(d, b.radius[i], b.radius[j], g)) {
+      bool touching = sphere_sphere(d, b.radius[i], b.radius[j], g);
+      // a spherical joint element of the structure defers to the mantles meeting at its node
+      if (touching && b.kind[i] != BodyKind::kBoulder && b.node_start[i] >= 0)
+        touching = in.joints.accepts_sphere_contact(b, b.node_start[i], b.position[j]);
+      if (touching && b.kind[j] != BodyKind::kBoulder && b.node_start[j] >= 0)
+        touching = in.joints.accepts_sphere_contact(b, b.node_start[j], b.position[i]);
+      if (!touching) {
         if (l.touching[p]) forget(l, p);
         continue;
       }
@@ -93,6 +128,9 @@ ContactStats solve_contacts(BodyStore& b, ContactCache& cache, const ContactInpu
       b.force[j] -= r.force;
       b.torque[i] += g.arm_a.cross(r.force) + r.rolling_torque;
       b.torque[j] -= g.arm_b.cross(r.force) + r.rolling_torque;
+      if (i < loads.element.size()) loads.element[i] += r.force;  // a structure sphere
+      if (j < loads.element.size()) loads.element[j] -= r.force;
+      if (i < loads.element.size() || j < loads.element.size()) ++stats.structure_touching;
     }
   }
 

@@ -42,6 +42,11 @@ struct ContactLoads {
 void prepare_dashpots(const BodyStore& bodies, const std::vector<Plane>& planes,
                       const ContactLawTable& laws, ContactCache& cache);
 
+// Elastic energy stored in the normal springs of the pairs touching now (sum of K_n delta^2 / 2):
+// a scene may start with overlaps, and that energy belongs in the energy budget.
+double contact_elastic_energy(const BodyStore& bodies, const ContactCache& cache,
+                              const ContactInputs& in);
+
 ContactStats solve_contacts(BodyStore& bodies, ContactCache& cache, const ContactInputs& in,
                             ContactLoads& loads);
 

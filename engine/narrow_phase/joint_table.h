@@ -4,6 +4,10 @@
 // sphere is beyond the ends of *all* elements at that node. When it projects onto the mantle of
 // one of them, that mantle contact is the one that counts, and it is never closer than the node
 // (the node is an end point of that element's axis segment).
+//
+// A node may carry a spherical element of the elements' radius (the paper's rigid joints where
+// members end). Then the sphere is the node: no element reports a node contact there, and the
+// sphere's own contact counts only when no element's mantle has the boulder (same rule).
 #pragma once
 
 #include <cstdint>
@@ -23,8 +27,12 @@ class JointTable {
   // Whether cylinder `cyl` should report a node contact at `node` for a sphere at `x`.
   bool accepts_node_contact(const BodyStore& bodies, int node, std::uint32_t cyl,
                             const Vec3& x) const;
+  // Whether the spherical element at `node` should report a contact with a boulder at `x`.
+  bool accepts_sphere_contact(const BodyStore& bodies, int node, const Vec3& x) const;
 
  private:
+  bool beside_a_mantle(const BodyStore& bodies, int node, const Vec3& x) const;
+  std::vector<std::uint8_t> has_sphere_;
   std::vector<std::uint32_t> offset_{0};  // CSR: elements of node k in [offset_[k], offset_[k+1])
   std::vector<std::uint32_t> element_;
 };

@@ -6,9 +6,21 @@
 
 namespace sabodem {
 
-void LoadEvaluator::prepare(const Structure& st, const ConnectSprings& sp) {
+void LoadEvaluator::prepare(const Structure& st, const ConnectSprings& sp, const BodyStore& b,
+                            const Vec3& gravity) {
   member_springs_.assign(st.members.size(), {});
   member_own_.assign(st.members.size(), {});
+  member_weight_.assign(st.members.size(), Vec3::Zero());
+  weight_.setZero();
+  for (std::size_t m = 0; m < st.members.size(); ++m)
+    for (std::uint32_t e : st.members[m].elements)
+      if (e < b.size()) member_weight_[m] += b.mass[e] * gravity;
+  for (const Vec3& w : member_weight_) weight_ += w;
+  has_support_ = has_load_cell_ = false;
+  for (std::size_t s = 0; s < sp.size(); ++s) {
+    has_support_ |= sp.role[s] == SpringRole::kSupport;
+    has_load_cell_ |= sp.role[s] == SpringRole::kLoadCell;
+  }
   std::unordered_map<std::uint32_t, std::uint32_t> member_of;
   for (std::uint32_t m = 0; m < st.members.size(); ++m)
     for (std::uint32_t e : st.members[m].elements) member_of[e] = m;
@@ -73,10 +85,17 @@ void LoadEvaluator::evaluate(const Structure& st, const BodyStore& b, const Conn
     if (sp.role[s] == SpringRole::kSupport) out.support -= sp.force[s];
     if (sp.role[s] == SpringRole::kLoadCell) out.load_cell -= sp.force[s];
   }
+  // tare: the supports hold the weight; take it from whichever kind carries the structure
+  if (has_load_cell_ && !has_support_) {
+    out.load_cell -= weight_;
+  } else if (has_support_ && !has_load_cell_) {
+    out.support -= weight_;
+  }
   out.contact_n = out.contact.dot(dir);
   out.support_n = out.support.dot(dir);
   out.load_cell_n = out.load_cell.dot(dir);
   out.total_n = out.support_n + out.load_cell_n;
+  if (has_support_ && has_load_cell_) out.total_n -= weight_.dot(dir);
 }
 
 }  // namespace sabodem

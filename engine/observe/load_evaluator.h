@@ -23,9 +23,12 @@
 
 namespace sabodem {
 
+// Self-weight is taken out of every load, as the experiment's load cell was tared with the dam in
+// place: what is reported is the load from debris and water.
 class LoadEvaluator {
  public:
-  void prepare(const Structure& structure, const ConnectSprings& springs);
+  void prepare(const Structure& structure, const ConnectSprings& springs, const BodyStore& bodies,
+               const Vec3& gravity);
   void evaluate(const Structure& structure, const BodyStore& bodies, const ConnectSprings& springs,
                 const std::vector<Vec3>& element_contact_force, StructureLoads& out) const;
 
@@ -37,6 +40,9 @@ class LoadEvaluator {
   };
   std::vector<std::vector<Incidence>> member_springs_;  // springs acting on each member's elements
   std::vector<std::vector<std::uint32_t>> member_own_;  // springs representing each member
+  std::vector<Vec3> member_weight_;                     // per member, world frame
+  Vec3 weight_ = Vec3::Zero();                          // whole structure
+  bool has_support_ = false, has_load_cell_ = false;
 };
 
 }  // namespace sabodem

@@ -45,9 +45,13 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
       continue;
     }
     ++l.mobile;
-    const double reach = b.radius[i] + b.half_length[i];
+    // a tangential force at the surface also turns the body: about a cylinder's axis with the
+    // lever r, about its transverse axes with a lever up to sqrt(h^2 + r^2)
+    const double r = b.radius[i], h = b.half_length[i];
+    const Vec3& ii = b.inv_inertia_body[i];
+    const double turn = std::max(r * r * ii.x(), (h * h + r * r) * std::max(ii.y(), ii.z()));
     l.inv_mass = std::max(l.inv_mass, b.inv_mass[i]);
-    l.rot = std::max(l.rot, b.inv_mass[i] + reach * reach * b.inv_inertia_body[i].maxCoeff());
+    l.rot = std::max(l.rot, b.inv_mass[i] + turn);
   }
   for (const Plane& p : planes) {
     if (p.material >= nm) return Error::invalid("material", "plane material has no contact law");
@@ -86,10 +90,14 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
   }
 
   rep.spring_critical_s = inf;
+  rep.spring_bound_s = inf;
   if (!springs.empty()) {
-    rep.spring_critical_s =
-        central_difference_critical_step(springs.max_frequency(b), springs.max_damping_ratio());
+    const ConnectSprings::Mode top = springs.highest_mode(b);
+    const double zeta = std::max(top.damping_ratio, springs.max_damping_ratio());
+    rep.spring_critical_s = central_difference_critical_step(top.frequency, zeta);
+    rep.spring_bound_s = central_difference_critical_step(springs.max_frequency(b), zeta);
   }
+
   rep.critical_s = std::min(rep.contact_critical_s, rep.spring_critical_s);
   if (rep.spring_critical_s < rep.contact_critical_s) rep.limited_by = "connect springs";
 

@@ -4,8 +4,10 @@
 //    that can touch under it; the tangential mode includes the bodies' rotation (a force at the
 //    surface also spins them): w_t^2 = K_s sum(1/m + l^2/I). The step is a stated fraction of this
 //    single-contact limit (default 0.2), which leaves room for particles with many contacts.
-//  - connect springs: w bounded from above by Gershgorin's theorem on the assembled network, so the
-//    limit is rigorous for the linearised frame; the step is a larger fraction of it (0.5).
+//  - connect springs: w is the highest natural frequency of the assembled frame (linearised, with
+//    each body's full inertia tensor), found by power iteration; Gershgorin's theorem gives a
+//    rigorous bound beside it (reported, typically 20 % lower step). The step is a larger fraction
+//    of this limit (0.7): the frame's spectrum is known, the contacts' coupling to it is soft.
 #pragma once
 
 #include <string>
@@ -21,7 +23,7 @@ namespace sabodem {
 struct TimeStepSettings {
   double fixed_s = 0.0;               // > 0: use this step (checked against the limit)
   double contact_fraction = 0.2;      // of the single-contact critical step
-  double spring_fraction = 0.5;       // of the connect-spring network's critical step
+  double spring_fraction = 0.7;       // of the connect-spring network's critical step
   bool allow_above_critical = false;  // only for stability studies: run a step above the limit
 };
 
@@ -29,6 +31,7 @@ struct TimeStepReport {
   double dt_s = 0.0;
   double contact_critical_s = 0.0;  // +inf when no contacts are possible
   double spring_critical_s = 0.0;   // +inf when there are no connect springs
+  double spring_bound_s = 0.0;      // the same from Gershgorin's bound (never above the true one)
   double critical_s = 0.0;          // min of the two
   double margin = 0.0;              // dt / critical
   bool fixed = false;

@@ -26,7 +26,8 @@ struct Member {
   MemberKind kind = MemberKind::kOther;
   PipeSection section;
   double yield_stress_pa = 0.0;         // 0: utilisation not evaluated
-  std::vector<std::uint32_t> elements;  // body indices
+  Vec3 axis = Vec3::UnitX();            // unit, from the member's first node to its last
+  std::vector<std::uint32_t> elements;  // body indices (cylinders, and joint spheres it owns)
 };
 
 struct Structure {

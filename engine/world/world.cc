@@ -20,7 +20,7 @@ Status World::prepare() {
   if (!settings_.gravity.allFinite()) return Error::invalid("gravity", "must be finite");
   grid_ = NeighbourGrid(settings_.broad_phase);
   joints_.build(bodies_);
-  evaluator_.prepare(structure_, springs_);
+  evaluator_.prepare(structure_, springs_, bodies_, settings_.gravity);
   contact_loads_.element.assign(bodies_.boulder_begin(), Vec3::Zero());
   contact_loads_.plane.assign(planes_.size(), Vec3::Zero());
   auto rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
@@ -31,7 +31,11 @@ Status World::prepare() {
   for (std::size_t i = 0; i < bodies_.size(); ++i) kinetic_ += bodies_.kinetic_energy(i);
   energy_in_ = kinetic_;
   prepared_ = true;
-  return rebuild_neighbours();
+  if (Status s = rebuild_neighbours(); !s) return s;
+  // a scene may start with overlaps: their elastic energy is energy put in
+  const ContactInputs in{planes_, laws_, joints_, settings_.periodic, report_.dt_s};
+  energy_in_ += contact_elastic_energy(bodies_, cache_, in);
+  return {};
 }
 
 Status World::rebuild_neighbours() {

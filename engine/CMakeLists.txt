@@ -17,8 +17,12 @@ add_library(sabodem_engine
   timestep/time_step.cc
   observe/stage_profile.cc
   observe/load_evaluator.cc
+  observe/load_history.cc
   scene/frame_builder.cc
   scene/dam_builder.cc
+  flow/water_flow.cc
+  scene/case_builder.cc
+  scene/design_load.cc
 )
 target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)

@@ -24,8 +24,9 @@ enum class DamSupport : std::uint8_t {
 
 struct DamSettings {
   // geometry, in the flume's frame (x downstream along the bed, y across, z normal to the bed)
-  double upstream_face_x_m = 3.9;  // x of the upstream columns' upstream surface
-  double base_z_m = 0.0;           // bed level under the dam
+  double upstream_face_x_m = 4.2;  // x of the upstream columns' upstream surface
+
+  double base_z_m = 0.0;  // bed level under the dam
   double centre_y_m = 0.0;
   double height_m = 0.26;
   double width_m = 0.27;  // outside to outside of the outer columns

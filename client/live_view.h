@@ -1,0 +1,42 @@
+// What `sabodem watch` and `run` show while a job runs. On a terminal: a progress bar (simulated
+// time, percent, steps/s, ETA) and a chart of the structure load against time with the design
+// load drawn, redrawn in place on stderr. Piped: plain progress lines, a few per minute. With
+// --output json: one JSON object per line on stdout (events and samples) for scripts.
+#pragma once
+
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "sabodem/v1/service.pb.h"
+
+namespace sabodem::cli {
+
+enum class ViewMode { kTerminal, kPlain, kJson };
+
+class LiveView {
+ public:
+  LiveView(ViewMode mode, double design_load, bool hung);
+  void on_job(const v1::Job& job);
+  void on_samples(const v1::LoadBatch& batch);
+  void finish();
+  // The text of the terminal view (tests render it in a pseudo-terminal and read it back).
+  std::vector<std::string> frame(int width, int height) const;
+
+ private:
+  void render(bool force);
+  std::string progress_line() const;
+
+  ViewMode mode_;
+  double design_;
+  bool hung_;
+  mutable std::mutex mu_;
+  v1::Job job_;
+  std::vector<double> t_, load_;
+  int drawn_lines_ = 0;
+  double last_render_ = -1e9;
+  double last_plain_ = -1e9;
+};
+
+}  // namespace sabodem::cli

@@ -1,0 +1,530 @@
+// sabodem: the command line of the simulation service.
+//   sabodem run CASE [--out DIR]        submit, watch live, fetch the results folder
+//   sabodem submit CASE                 print the job id
+//   sabodem watch JOB                   live progress and load chart until the job ends
+//   sabodem status JOB | list | cancel JOB | fetch JOB [--out DIR] | validate CASE
+// --server HOST:PORT (or SABODEM_SERVER) picks a server; without one, `run`, `validate` and the
+// rest use an in-process server on the local data directory (SABODEM_DATA_DIR).
+#include <google/protobuf/util/json_util.h>
+#include <unistd.h>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "client/connection.h"
+#include "client/exit_codes.h"
+#include "client/live_view.h"
+#include "client/load_plot.h"
+
+namespace fs = std::filesystem;
+using namespace sabodem;
+using namespace sabodem::cli;
+
+bool JobEntry_final(v1::JobState s);
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void on_sigint(int) {
+  g_interrupted = true;
+}
+
+struct Globals {
+  ConnectionOptions conn;
+  std::string output = "text";  // text | json
+  bool plain = false;           // force plain progress lines
+};
+
+std::string json_of(const google::protobuf::Message& m, bool pretty = true) {
+  google::protobuf::util::JsonPrintOptions o;
+  o.add_whitespace = pretty;
+  o.preserve_proto_field_names = true;
+  std::string s;
+  (void)google::protobuf::util::MessageToJsonString(m, &s, o);
+  return s;
+}
+
+int fail(int code, const std::string& msg) {
+  std::cerr << "sabodem: " << msg << "\n";
+  return code;
+}
+
+bool read_text(const std::string& path, std::string* out, std::string* err) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *err = "cannot read " + path;
+    return false;
+  }
+  std::ostringstream os;
+  os << in.rdbuf();
+  *out = os.str();
+  return true;
+}
+
+int state_exit(v1::JobState s) {
+  switch (s) {
+    case v1::SUCCEEDED:
+      return kOk;
+    case v1::FAILED:
+      return kJobFailed;
+    case v1::CANCELLED:
+      return kJobCancelled;
+    case v1::INTERRUPTED:
+      return kJobInterrupted;
+    default:
+      return kError;
+  }
+}
+
+std::string random_request_id() {
+  std::random_device rd;
+  std::mt19937_64 g(rd());
+  std::ostringstream os;
+  os << "cli-" << std::hex << g() << g();
+  return os.str();
+}
+
+void print_violations(const v1::ValidateCaseResponse& r) {
+  for (const v1::FieldViolation& v : r.violations())
+    std::cerr << "  " << (v.field().empty() ? "(case)" : v.field()) << ": " << v.description()
+              << "\n";
+}
+
+// ---- validate ----
+int cmd_validate(Connection& c, const Globals& g, const std::string& path) {
+  v1::ValidateCaseRequest req;
+  std::string text, err;
+  if (!read_text(path, &text, &err)) return fail(kUsage, err);
+  req.mutable_spec()->set_case_json(text);
+  v1::ValidateCaseResponse resp;
+  auto ctx = c.context(120);
+  const grpc::Status st = c.stub().ValidateCase(ctx.get(), req, &resp);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  if (g.output == "json") {
+    std::cout << json_of(resp) << "\n";
+  } else if (resp.valid()) {
+    const v1::RunEstimate& e = resp.estimate();
+    std::printf("%s: valid\n", path.c_str());
+    std::printf("  elements     %lld boulders, %lld dam elements, %lld connect springs\n",
+                static_cast<long long>(e.boulders()),
+                static_cast<long long>(e.structure_elements()),
+                static_cast<long long>(e.connect_springs()));
+    std::printf("  time step    %.4g s = %.2f x the stability limit %.4g s (%s)\n", e.time_step_s(),
+                e.margin(), e.critical_step_s(), e.limited_by().c_str());
+    std::printf("  run          %lld steps, %lld load samples, ~%.0f MiB\n",
+                static_cast<long long>(e.steps()), static_cast<long long>(e.samples()),
+                static_cast<double>(e.memory_bytes()) / (1 << 20));
+    std::printf("  design load  %.2f N (Eq. 24: %s); debris fluid force %.1f N\n",
+                e.design_load_n(), e.design_convention().c_str(), e.fluid_force_n());
+  }
+  if (!resp.valid()) {
+    std::cerr << "sabodem: " << path << " is not a valid case (" << resp.violations_size()
+              << (resp.violations_size() == 1 ? " problem" : " problems") << "):\n";
+    print_violations(resp);
+    return kInvalidCase;
+  }
+  return kOk;
+}
+
+// ---- submit ----
+int submit(Connection& c, const std::string& path, const std::string& request_id, v1::Job* job) {
+  v1::SubmitCaseRequest req;
+  std::string text, err;
+  if (!read_text(path, &text, &err)) return fail(kUsage, err);
+  req.set_request_id(request_id.empty() ? random_request_id() : request_id);
+  req.mutable_spec()->set_case_json(text);
+  auto ctx = c.context(300);
+  const grpc::Status st = c.stub().SubmitCase(ctx.get(), req, job);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  return kOk;
+}
+
+// ---- watch ----
+enum class OnInterrupt { kAsk, kCancel, kDetach };
+
+int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on_int) {
+  ViewMode mode = g.output == "json"                    ? ViewMode::kJson
+                  : (g.plain || !isatty(STDERR_FILENO)) ? ViewMode::kPlain
+                                                        : ViewMode::kTerminal;
+  v1::Job job;
+  {
+    v1::GetJobRequest req;
+    req.set_id(id);
+    auto ctx = c.context(30);
+    const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
+    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  }
+  const bool hung = true;
+  LiveView view(mode, job.estimate().design_load_n(), hung);
+  view.on_job(job);
+  std::int64_t next_seq = 0;
+  std::atomic<bool> loads_done{false};
+  std::mutex ctx_mu;
+  grpc::ClientContext* loads_ctx = nullptr;
+  grpc::ClientContext* watch_ctx = nullptr;
+
+  // loads in their own thread: resumes from the next sequence number after any break
+  std::thread loads([&] {
+    int failures = 0;
+    while (!loads_done && !g_interrupted) {
+      auto ctx = c.context();
+      {
+        std::lock_guard<std::mutex> lock(ctx_mu);
+        loads_ctx = ctx.get();
+      }
+      v1::StreamLoadsRequest req;
+      req.set_id(id);
+      req.set_from_seq(next_seq);
+      auto reader = c.stub().StreamLoads(ctx.get(), req);
+      v1::LoadBatch b;
+      while (reader->Read(&b)) {
+        failures = 0;
+        if (b.samples_size() > 0) next_seq = b.samples(b.samples_size() - 1).seq() + 1;
+        view.on_samples(b);
+        if (b.end_of_stream()) loads_done = true;
+      }
+      const grpc::Status st = reader->Finish();
+      {
+        std::lock_guard<std::mutex> lock(ctx_mu);
+        loads_ctx = nullptr;
+      }
+      if (loads_done || g_interrupted) break;
+      if (!st.ok() && st.error_code() != grpc::StatusCode::UNAVAILABLE &&
+          st.error_code() != grpc::StatusCode::CANCELLED)
+        break;
+      if (++failures > 120) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // server restarting: retry
+    }
+  });
+
+  v1::JobState final_state = job.state();
+  int unreachable = 0;
+  while (!g_interrupted) {
+    auto ctx = c.context();
+    {
+      std::lock_guard<std::mutex> lock(ctx_mu);
+      watch_ctx = ctx.get();
+    }
+    v1::WatchJobRequest req;
+    req.set_id(id);
+    auto reader = c.stub().WatchJob(ctx.get(), req);
+    v1::JobEvent ev;
+    bool ended = false;
+    while (reader->Read(&ev)) {
+      unreachable = 0;
+      view.on_job(ev.job());
+      final_state = ev.job().state();
+      job = ev.job();
+      if (JobEntry_final(final_state)) {
+        ended = true;
+        break;
+      }
+    }
+    if (ended) ctx->TryCancel();
+    const grpc::Status st = reader->Finish();
+    {
+      std::lock_guard<std::mutex> lock(ctx_mu);
+      watch_ctx = nullptr;
+    }
+    if (ended) break;
+    if (g_interrupted) break;
+    if (st.error_code() == grpc::StatusCode::NOT_FOUND) {
+      loads_done = true;
+      loads.join();
+      return fail(kNotFound, st.error_message());
+    }
+    // the server went away (restart): keep trying for a minute, then give up
+    if (++unreachable > 120) {
+      loads_done = true;
+      {
+        std::lock_guard<std::mutex> lock(ctx_mu);
+        if (loads_ctx) loads_ctx->TryCancel();
+      }
+      loads.join();
+      return fail(kUnreachable, "lost the server at " + c.where() + ": " + st.error_message());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+
+  if (g_interrupted) {
+    {
+      std::lock_guard<std::mutex> lock(ctx_mu);
+      if (loads_ctx) loads_ctx->TryCancel();
+      if (watch_ctx) watch_ctx->TryCancel();
+    }
+    loads_done = true;
+    loads.join();
+    view.finish();
+    bool cancel = on_int == OnInterrupt::kCancel;
+    if (on_int == OnInterrupt::kAsk && isatty(STDIN_FILENO)) {
+      std::cerr << "\ncancel job " << id << "? [y/N] " << std::flush;
+      std::string answer;
+      std::getline(std::cin, answer);
+      cancel = !answer.empty() && (answer[0] == 'y' || answer[0] == 'Y');
+    }
+    if (cancel) {
+      v1::CancelJobRequest req;
+      req.set_id(id);
+      v1::Job j;
+      auto ctx = c.context(30);
+      const grpc::Status st = c.stub().CancelJob(ctx.get(), req, &j);
+      if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+      std::cerr << "sabodem: job " << id << " cancelled\n";
+      return kJobCancelled;
+    }
+    std::cerr << "\nsabodem: detached; job " << id << " keeps running (sabodem watch " << id
+              << ")\n";
+    return kDetached;
+  }
+  // wait for the loads stream to deliver the end of its stream
+  for (int i = 0; i < 200 && !loads_done; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  {
+    std::lock_guard<std::mutex> lock(ctx_mu);
+    if (loads_ctx) loads_ctx->TryCancel();
+  }
+  loads_done = true;
+  loads.join();
+  view.finish();
+  if (final_state == v1::FAILED)
+    std::cerr << "sabodem: job " << id << " failed: " << job.error() << "\n";
+  if (final_state == v1::INTERRUPTED)
+    std::cerr << "sabodem: job " << id << " was interrupted: " << job.error() << "\n";
+  return state_exit(final_state);
+}
+
+// ---- fetch ----
+int fetch(Connection& c, const Globals& g, const std::string& id, const std::string& out_dir) {
+  v1::Job job;
+  {
+    v1::GetJobRequest req;
+    req.set_id(id);
+    auto ctx = c.context(30);
+    const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
+    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  }
+  if (job.state() != v1::SUCCEEDED)
+    return fail(state_exit(job.state()) == kOk ? kError : state_exit(job.state()),
+                "job " + id + " is " + v1::JobState_Name(job.state()) +
+                    (job.error().empty() ? "" : ": " + job.error()) + "; there are no results");
+  const std::string dir = out_dir.empty() ? "results/" + id : out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return fail(kError, "cannot create " + dir + ": " + ec.message());
+  v1::DownloadResultRequest req;
+  req.set_id(id);
+  auto ctx = c.context();
+  auto reader = c.stub().DownloadResult(ctx.get(), req);
+  v1::FileChunk chunk;
+  std::ofstream out;
+  std::string current;
+  std::size_t files = 0;
+  while (reader->Read(&chunk)) {
+    if (chunk.file() != current) {
+      // never write outside the results folder, whatever the server says
+      const fs::path rel(chunk.file());
+      if (rel.is_absolute() || rel.lexically_normal().string().rfind("..", 0) == 0)
+        return fail(kError, "refusing result path " + chunk.file());
+      current = chunk.file();
+      const fs::path p = fs::path(dir) / rel;
+      fs::create_directories(p.parent_path(), ec);
+      out.close();
+      out.open(p, std::ios::binary | std::ios::trunc);
+      if (!out) return fail(kError, "cannot write " + p.string());
+      ++files;
+    }
+    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+  }
+  out.close();
+  const grpc::Status st = reader->Finish();
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  // the plot, drawn here from the CSVs just fetched
+  PlotSpec spec;
+  const std::string perr = plot_from_results(dir, job.name() + " (" + id + "): load history",
+                                             job.summary().design_load_n(), &spec);
+  if (perr.empty()) {
+    if (std::string e = write_plot(spec, dir + "/loads.png"); !e.empty()) return fail(kError, e);
+    if (std::string e = write_plot(spec, dir + "/loads.svg"); !e.empty()) return fail(kError, e);
+  }
+  const v1::Summary& s = job.summary();
+  if (g.output == "json") {
+    std::cout << json_of(s) << "\n";
+  } else {
+    std::printf("results of %s in %s (%zu files, plot loads.png)\n", id.c_str(), dir.c_str(),
+                files);
+    std::printf("  front reached the dam at %.3f s; load at front + 1 s %.2f N\n",
+                s.front_arrival_s(), s.load_at_front_plus_1s_n());
+    std::printf("  peak %.2f N at %.2f s; plateau (front+3..5 s) %.2f N\n", s.peak_load_n(),
+                s.peak_time_s(), s.plateau_load_n());
+    std::printf("  plateau by method: Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f N\n",
+                s.plateau_by_method_n().eq20(), s.plateau_by_method_n().eq21(),
+                s.plateau_by_method_n().eq23(), s.plateau_by_method_n().load_cell());
+    std::printf("  design load (Eq. 24) %.2f N: plateau / design = %.2f\n", s.design_load_n(),
+                s.design_ratio());
+    std::printf("  boulders trapped %lld, passed %lld; dt %.3g s, %lld steps, %.0f s wall\n",
+                static_cast<long long>(s.trapped_boulders()),
+                static_cast<long long>(s.passed_boulders()), s.dt_s(),
+                static_cast<long long>(s.steps()), s.wall_s());
+  }
+  return kOk;
+}
+
+int cmd_status(Connection& c, const Globals& g, const std::string& id) {
+  v1::GetJobRequest req;
+  req.set_id(id);
+  v1::Job job;
+  auto ctx = c.context(30);
+  const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  if (g.output == "json") {
+    std::cout << json_of(job) << "\n";
+    return kOk;
+  }
+  std::printf("%s  %s  %s\n", job.id().c_str(), v1::JobState_Name(job.state()).c_str(),
+              job.name().c_str());
+  const v1::Progress& p = job.progress();
+  std::printf("  %.1f %%  t %.3f / %.2f s  %lld steps  %.0f steps/s  %lld load samples\n",
+              100.0 * p.fraction(), p.sim_time_s(), p.end_time_s(),
+              static_cast<long long>(p.steps()), p.steps_per_s(),
+              static_cast<long long>(p.load_samples()));
+  if (!job.error().empty()) std::printf("  error: %s\n", job.error().c_str());
+  return kOk;
+}
+
+int cmd_list(Connection& c, const Globals& g) {
+  std::string token;
+  int n = 0;
+  do {
+    v1::ListJobsRequest req;
+    req.set_page_size(200);
+    req.set_page_token(token);
+    v1::ListJobsResponse resp;
+    auto ctx = c.context(30);
+    const grpc::Status st = c.stub().ListJobs(ctx.get(), req, &resp);
+    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+    for (const v1::Job& j : resp.jobs()) {
+      if (g.output == "json") {
+        std::cout << json_of(j, false) << "\n";
+      } else {
+        std::printf("%-28s %-12s %6.1f%%  %s\n", j.id().c_str(),
+                    v1::JobState_Name(j.state()).c_str(), 100.0 * j.progress().fraction(),
+                    j.name().c_str());
+      }
+      ++n;
+    }
+    token = resp.next_page_token();
+  } while (!token.empty());
+  if (n == 0 && g.output != "json") std::printf("no jobs\n");
+  return kOk;
+}
+
+int cmd_cancel(Connection& c, const std::string& id) {
+  v1::CancelJobRequest req;
+  req.set_id(id);
+  v1::Job job;
+  auto ctx = c.context(30);
+  const grpc::Status st = c.stub().CancelJob(ctx.get(), req, &job);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  std::printf("%s: cancel requested (%s)\n", id.c_str(), v1::JobState_Name(job.state()).c_str());
+  return kOk;
+}
+
+}  // namespace
+
+bool JobEntry_final(v1::JobState s) {  // forward-declared above
+  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
+}
+
+int main(int argc, char** argv) {
+  Globals g;
+  CLI::App app{
+      "sabodem: debris-flow loads on steel open Sabo dams (DEM), run locally or on a server"};
+  app.require_subcommand(1);
+  app.add_option("--server", g.conn.server, "HOST:PORT of a sabodem-server (or SABODEM_SERVER)");
+  app.add_option("--data-dir", g.conn.data_dir, "in-process server's data (or SABODEM_DATA_DIR)");
+  app.add_option("--token-file", g.conn.token_file, "bearer token file (or SABODEM_TOKEN)");
+  app.add_option("--tls-ca", g.conn.tls_ca, "CA certificate: talk TLS to --server");
+  app.add_option("--output", g.output, "text or json")->check(CLI::IsMember({"text", "json"}));
+  app.add_flag("--plain", g.plain, "plain progress lines even on a terminal");
+
+  std::string case_path, job_id, out_dir, request_id, on_int = "ask";
+  auto* run = app.add_subcommand("run", "submit a case, watch it live, fetch the results");
+  run->add_option("case", case_path, "case file (proto3 JSON)")->required();
+  run->add_option("--out", out_dir, "results folder (default results/<job>)");
+  run->add_option("--request-id", request_id, "idempotency key");
+  run->add_option("--on-interrupt", on_int, "Ctrl-C: ask, cancel or detach")
+      ->check(CLI::IsMember({"ask", "cancel", "detach"}));
+  auto* submit_cmd = app.add_subcommand("submit", "submit a case and print the job id");
+  submit_cmd->add_option("case", case_path, "case file")->required();
+  submit_cmd->add_option("--request-id", request_id, "idempotency key");
+  auto* watch_cmd = app.add_subcommand("watch", "live progress and load chart (Ctrl-C detaches)");
+  watch_cmd->add_option("job", job_id, "job id")->required();
+  auto* status_cmd = app.add_subcommand("status", "state and progress of a job");
+  status_cmd->add_option("job", job_id, "job id")->required();
+  auto* list_cmd = app.add_subcommand("list", "every job the server has");
+  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a job");
+  cancel_cmd->add_option("job", job_id, "job id")->required();
+  auto* fetch_cmd = app.add_subcommand("fetch", "download a job's results folder");
+  fetch_cmd->add_option("job", job_id, "job id")->required();
+  fetch_cmd->add_option("--out", out_dir, "results folder (default results/<job>)");
+  auto* validate_cmd = app.add_subcommand("validate", "check a case and estimate the run");
+  validate_cmd->add_option("case", case_path, "case file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  std::signal(SIGINT, on_sigint);
+  // the in-process server's own log stays out of the way: stderr, warnings only
+  spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem"));
+  spdlog::set_level(spdlog::level::warn);
+
+  Connection conn(g.conn);
+
+  std::string err;
+  if (!conn.open(&err)) return fail(kUnreachable, err);
+
+  if (*validate_cmd) return cmd_validate(conn, g, case_path);
+  if (*status_cmd) return cmd_status(conn, g, job_id);
+  if (*list_cmd) return cmd_list(conn, g);
+  if (*cancel_cmd) return cmd_cancel(conn, job_id);
+  if (*fetch_cmd) return fetch(conn, g, job_id, out_dir);
+  if (*watch_cmd) return watch(conn, g, job_id, OnInterrupt::kDetach);
+  if (*submit_cmd) {
+    v1::Job job;
+    if (int rc = submit(conn, case_path, request_id, &job); rc != kOk) return rc;
+    if (g.output == "json") {
+      std::cout << json_of(job) << "\n";
+    } else {
+      std::cout << job.id() << "\n";
+    }
+    return kOk;
+  }
+  if (*run) {
+    v1::Job job;
+    if (int rc = submit(conn, case_path, request_id, &job); rc != kOk) return rc;
+    std::cerr << "sabodem: job " << job.id() << " on " << conn.where() << "\n";
+    // Ctrl-C during an in-process run cannot detach (the server lives in this process)
+    OnInterrupt oi = on_int == "cancel"   ? OnInterrupt::kCancel
+                     : on_int == "detach" ? OnInterrupt::kDetach
+                                          : OnInterrupt::kAsk;
+    if (conn.in_process() && oi == OnInterrupt::kDetach) oi = OnInterrupt::kCancel;
+    const int rc = watch(conn, g, job.id(), oi);
+    if (rc != kOk) return rc;
+    return fetch(conn, g, job.id(), out_dir);
+  }
+  return kUsage;
+}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs everything sabodem needs to build, test and plot, from Debian 12's own packages
+# (run as root). Nothing is downloaded from anywhere else.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libspdlog-dev libgtest-dev
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libcli11-dev libcairo2-dev
+  # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
+  # the design-office plot example, and a pseudo-terminal for the live view
+  python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib tmux
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
+fi
+echo "sabodem dependencies: ok (${#packages[@]} packages)"

@@ -1,0 +1,205 @@
+#include "engine/flow/water_flow.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace sabodem {
+namespace {
+constexpr double kAlpha0 = 0.8;  // bed velocity / surface velocity in the approach domain
+constexpr double kBeta0 = 1.0;   // surface velocity / surface velocity
+
+Status check(bool ok, const char* field, const char* rule, double got) {
+  if (ok) return {};
+  std::ostringstream os;
+  os << rule << ", got " << got;
+  return Error::invalid(field, os.str());
+}
+}  // namespace
+
+Status FlowSettings::validate() const {
+  if (!enabled) return {};
+  const struct {
+    bool ok;
+    const char* field;
+    const char* rule;
+    double got;
+  } rules[] = {
+      {mean_velocity_mps >= 0.0 && mean_velocity_mps <= 50.0, "flow.mean_velocity_mps",
+       "must be in [0, 50]", mean_velocity_mps},
+      {depth_m > 0.0 && depth_m <= 100.0, "flow.depth_m", "must be > 0", depth_m},
+      {drag_coefficient >= 0.0 && drag_coefficient <= 10.0, "flow.drag_coefficient",
+       "must be in [0, 10]", drag_coefficient},
+      {water_density_kg_m3 > 0.0 && water_density_kg_m3 < 5000.0, "flow.water_density_kg_m3",
+       "must be in (0, 5000)", water_density_kg_m3},
+      {trapping_length_m > 0.0 && std::isfinite(trapping_length_m), "flow.trapping_length_m",
+       "must be > 0", trapping_length_m},
+      {section_coefficient >= 0.0 && std::isfinite(section_coefficient), "flow.section_coefficient",
+       "must be >= 0", section_coefficient},
+      {column_angle_deg >= 0.0 && column_angle_deg <= 180.0, "flow.column_angle_deg",
+       "must be in [0, 180]", column_angle_deg},
+      {capture_speed_mps >= 0.0 && std::isfinite(capture_speed_mps), "flow.capture_speed_mps",
+       "must be >= 0", capture_speed_mps},
+      {update_interval_s > 0.0 && update_interval_s <= 10.0, "flow.update_interval_s",
+       "must be in (0, 10]", update_interval_s},
+  };
+  for (const auto& r : rules)
+    if (Status st = check(r.ok, r.field, r.rule, r.got); !st) return st;
+  return {};
+}
+
+double submerged_cap_area(double r, double s) {
+  s = std::clamp(s, 0.0, 2.0 * r);
+  const double a = r - s;  // distance from the centre to the water line (negative: above it)
+  return r * r * std::acos(std::clamp(a / r, -1.0, 1.0)) -
+         a * std::sqrt(std::max(0.0, r * r - a * a));
+}
+
+double submerged_cap_volume(double r, double s) {
+  s = std::clamp(s, 0.0, 2.0 * r);
+  return kPi * s * s * (3.0 * r - s) / 3.0;
+}
+
+WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed)
+    : s_(settings), g_(geometry), rng_(seed ^ 0x5ab0de3f10eULL) {
+  // discharge U0 h0 = integral of U (1 - 0.2 d/h0) over the depth = 0.9 U h0
+  surface_ = s_.mean_velocity_mps / 0.9;
+  state_.dam_depth_m = s_.depth_m;
+  state_.damming_depth_m = s_.depth_m;
+  state_.mean_velocity_mps = surface_;
+  state_.alpha = kAlpha0;
+  state_.beta = kBeta0;
+  state_.front_x_m = g_.front_start_x_m;
+}
+
+double WaterFlow::critical_depth() const {
+  const double q = s_.depth_m * surface_;  // the paper writes h0 U
+  return std::cbrt(q * q / g_.gravity);
+}
+
+double WaterFlow::dam_depth_for(double ratio) const {
+  const double h0 = s_.depth_m, hh = std::max(g_.dam_height_m, h0);
+  if (ratio <= 0.2) return h0;
+  if (ratio >= 1.5) return hh;
+  return (hh - h0) / 1.3 * (ratio - 0.2) + h0;
+}
+
+void WaterFlow::profile_for(double h, double& u_bar, double& alpha, double& beta) const {
+  const double r = std::clamp(s_.depth_m / h, 0.0, 1.0);
+  u_bar = r * surface_;                                                           // Eq. 13
+  const double gamma = (1.0 - r) * (kAlpha0 + kBeta0) / (3.0 + 2.0 * (1.0 - r));  // Eq. 17
+  alpha = kAlpha0 + gamma;                                                        // Eq. 15
+  beta = kBeta0 - 2.0 * gamma;                                                    // Eq. 16
+}
+
+double WaterFlow::front_x(double t) const {
+  return s_.advancing_front ? g_.front_start_x_m + s_.mean_velocity_mps * t : 1e300;
+}
+
+double WaterFlow::depth_at(double x) const {
+  if (!g_.has_dam) return s_.depth_m;
+  const double start = g_.dam_face_x_m - s_.trapping_length_m;
+  const double hs = state_.damming_depth_m;
+  if (x <= start) return s_.depth_m;
+  if (x < g_.dam_face_x_m)
+    return s_.depth_m + (hs - s_.depth_m) * (x - start) / s_.trapping_length_m;
+  if (x <= g_.dam_face_x_m + g_.dam_depth_m) return hs;
+  return s_.depth_m;
+}
+
+double WaterFlow::velocity_at(double x, double d) const {
+  const double h = depth_at(x);
+  d = std::clamp(d, 0.0, h);
+  if (h <= s_.depth_m * (1.0 + 1e-12)) return surface_ * (1.0 - 0.2 * d / s_.depth_m);  // Eq. 11
+  double u_bar, alpha, beta;
+  profile_for(h, u_bar, alpha, beta);
+  return d / h * (alpha - beta) * u_bar + beta * u_bar;  // Eq. 18
+}
+
+void WaterFlow::update(const BodyStore& b, double t) {
+  state_.front_x_m = front_x(t);
+  if (g_.has_dam) {
+    // Eq. 12: captured boulders' projected area over the flow section
+    const double start = g_.dam_face_x_m - s_.trapping_length_m;
+    const double end = g_.dam_face_x_m + g_.dam_depth_m;
+    double area = 0.0;
+    std::size_t captured = 0;
+    for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+      const Vec3& x = b.position[i];
+      if (x.x() < start || x.x() > end || b.velocity[i].x() > s_.capture_speed_mps) continue;
+      area += kPi * b.radius[i] * b.radius[i];
+      ++captured;
+    }
+    const double a0 = g_.channel_width_m * s_.depth_m;
+    state_.captured = captured;
+    state_.captured_area_ratio = area / a0;
+    state_.dam_depth_m = dam_depth_for(state_.captured_area_ratio);
+    // Eq. 14 and the random damming depth
+    const double dh = s_.section_coefficient * std::sin(deg_to_rad(s_.column_angle_deg)) *
+                      (g_.column_diameter_m / g_.clear_gap_m) * surface_ * surface_ /
+                      (2.0 * g_.gravity);
+    state_.damming_increment_m = dh;
+    const double hp = state_.dam_depth_m;
+    state_.damming_depth_m =
+        dh > 0.0 ? rng_.truncated_normal(hp + 0.5 * dh, 0.25 * dh, hp, hp + dh) : hp;
+    profile_for(state_.damming_depth_m, state_.mean_velocity_mps, state_.alpha, state_.beta);
+  }
+  // Eq. 19 turbulence, one factor per boulder (by stable id, so reordering cannot change it)
+  if (s_.turbulence) {
+    std::uint32_t max_id = 0;
+    for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) max_id = std::max(max_id, b.id[i]);
+    uz_factor_.resize(static_cast<std::size_t>(max_id) + 1, 0.0);
+    for (double& f : uz_factor_) f = rng_.truncated_normal(-0.15, 0.3 / 4.0, -0.3, 0.3);
+  }
+}
+
+void WaterFlow::apply(BodyStore& b, double t, double) {
+  if (!s_.enabled) return;
+  if (t >= next_update_) {
+    update(b, t);
+    next_update_ = t + s_.update_interval_s;
+  }
+  const double rho = s_.water_density_kg_m3;
+  const double half_rho_cd = 0.5 * rho * s_.drag_coefficient;
+  const double front = state_.front_x_m;
+  const double hc = critical_depth();
+  const Vec3 up = -g_.down;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    if (b.inv_mass[i] == 0.0) continue;
+    const bool boulder = b.kind[i] == BodyKind::kBoulder;
+    if (!boulder && !s_.drag_on_structure) continue;
+    const Vec3& x = b.position[i];
+    if (x.x() > front) continue;  // the water has not arrived yet
+    const double h = depth_at(x.x());
+    const double r = b.radius[i];
+    double area = 0.0, volume = 0.0, centre_depth = 0.0;
+    if (b.shape[i] == Shape::kSphere) {
+      const double wet = h - (x.z() - r);  // how deep the sphere's lowest point is
+      if (wet <= 0.0) continue;
+      area = submerged_cap_area(r, wet);
+      volume = submerged_cap_volume(r, wet);
+      centre_depth = h - x.z();
+    } else {
+      // a cylinder element: the wet fraction of its length, projected across the flow
+      const Vec3 axis = b.axis[i];
+      const double hl = b.half_length[i];
+      const double z0 = x.z() - hl * axis.z(), z1 = x.z() + hl * axis.z();
+      const double lo = std::min(z0, z1) - r, hi = std::max(z0, z1) + r;
+      if (h <= lo) continue;
+      const double wet = std::clamp((h - lo) / (hi - lo), 0.0, 1.0);
+      const double across = std::sqrt(std::max(0.0, 1.0 - axis.x() * axis.x()));
+      area = wet * (2.0 * r * 2.0 * hl * across + kPi * r * r * std::abs(axis.x()));
+      volume = wet * kPi * r * r * 2.0 * hl;
+      centre_depth = h - x.z();
+    }
+    double ud = velocity_at(x.x(), centre_depth);
+    Vec3 u(ud, 0.0, 0.0);
+    if (boulder && s_.turbulence && h <= hc && b.id[i] < uz_factor_.size())
+      u.z() = uz_factor_[b.id[i]] * ud;
+    const Vec3 rel = u - b.velocity[i];
+    b.force[i] += half_rho_cd * area * rel.norm() * rel;
+    if (s_.buoyancy) b.force[i] += rho * volume * g_.gravity * up;
+  }
+}
+
+}  // namespace sabodem

@@ -1,0 +1,112 @@
+// The reference paper's water flow model (Section 2.6), driving boulders (and loading the dam)
+// through drag on their submerged part, F = 1/2 rho_w C_D A |u - v| (u - v), plus buoyancy. The
+// water does not feel the boulders back (as in the paper). docs/flow-model.md states every
+// reading of the paper this file makes:
+//
+//  approach domain (Eq. 11): U_d = U (1 - 0.2 d / h0), d the depth below the surface; the surface
+//    velocity U makes the discharge U0 h0: the mean of the profile is 0.9 U, so U = U0 / 0.9.
+//  trapping domain (Eqs. 12-18), the last `trapping_length` before the dam: the depth at the dam
+//    h' follows the captured boulders' projected area over the flow section (Eq. 12); the mean
+//    velocity is U_bar = h0/h' U (Eq. 13); the damming increment dh = k_m sin(theta_m) (D/W)
+//    U^2/(2g) (Eq. 14, read as a velocity head), the damming depth h_s ~ N(h' + dh/2, dh/4) capped
+//    at h' + dh and resampled each update; the profile U_d = (d/h)(alpha - beta) U_bar + beta U_bar
+//    with alpha = alpha0 + gamma, beta = beta0 - 2 gamma, gamma = (1 - h0/h)(alpha0 + beta)/3
+//    (Eqs. 15-18; Eq. 17's beta on both sides solved as the linear equation it is), alpha0 = 0.8
+//    and beta0 = 1 so that at h = h0 the profile is Eq. 11's. The depth rises linearly from h0 at
+//    the start of the trapping domain to h_s at the dam.
+//  turbulence (Eq. 19): U_z ~ N(-0.15 U_d, 0.3 U_d / 4) clipped to +-0.3 U_d, normal to the bed,
+//    per boulder and update, only in supercritical flow: local depth <= h_c = cbrt((h0 U)^2 / g).
+//  water front: the water arrives with the debris; it starts at the release point and advances at
+//    U0 (the experiment's "initial position of water is 3.5 m far from the dam").
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/random.h"
+#include "engine/core/result.h"
+#include "engine/world/body_force_field.h"
+
+namespace sabodem {
+
+struct FlowSettings {
+  bool enabled = true;
+  double mean_velocity_mps = 2.0;  // U0 (paper Table 1)
+  double depth_m = 0.10;           // h0 (paper Table 1)
+  double drag_coefficient = 0.49;  // C_D (paper Table 1)
+  double water_density_kg_m3 = 1000.0;
+  bool buoyancy = true;
+  double trapping_length_m = 0.5;    // length of the trapping domain upstream of the dam
+  double section_coefficient = 1.0;  // k_m of Eq. 14
+  double column_angle_deg = 90.0;    // theta_m of Eq. 14: columns normal to the bed
+  double capture_speed_mps = 0.2;    // a boulder this slow in the trapping domain is captured
+  bool turbulence = true;
+  double update_interval_s = 0.05;  // h', h_s and U_z are resampled this often
+  bool advancing_front = true;
+  bool drag_on_structure = true;  // the water's own load on the dam's members
+
+  Status validate() const;
+};
+
+// Where things are, in the flume frame (x downstream along the bed, z normal to it, bed z = 0).
+struct FlowGeometry {
+  double gravity = 9.81;         // |g| [m/s^2]
+  Vec3 down = -Vec3::UnitZ();    // unit vector of gravity
+  double channel_width_m = 0.3;  // B
+  double dam_face_x_m = 4.0;     // upstream face of the dam
+  double dam_depth_m = 0.09;
+  double dam_height_m = 0.26;        // H of Eq. 12
+  double column_diameter_m = 0.015;  // D of Eq. 14
+  double clear_gap_m = 0.07;         // W of Eq. 14
+  double front_start_x_m = 0.5;      // where the water front starts
+  bool has_dam = true;
+};
+
+// The flow's state at the last update (for samples and tests).
+struct FlowState {
+  double captured_area_ratio = 0.0;  // sum A_di / A0
+  double dam_depth_m = 0.0;          // h' (Eq. 12)
+  double damming_increment_m = 0.0;  // dh (Eq. 14)
+  double damming_depth_m = 0.0;      // h_s
+  double mean_velocity_mps = 0.0;    // U_bar at the dam (Eq. 13)
+  double alpha = 0.0, beta = 0.0;    // Eqs. 15-16 at the dam
+  double front_x_m = 0.0;
+  std::size_t captured = 0;
+};
+
+class WaterFlow : public BodyForceField {
+ public:
+  WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed);
+  const char* name() const override { return "water flow"; }
+  void apply(BodyStore& bodies, double time_s, double dt_s) override;
+
+  // ---- the model's pieces, exposed for tests and docs ----
+  double surface_velocity() const { return surface_; }  // U
+  double critical_depth() const;                        // h_c
+  double depth_at(double x) const;                      // local flow depth
+  // Velocity along the bed at depth d below the local surface, at x.
+  double velocity_at(double x, double depth_below_surface) const;
+  // Eq. 12-13 and 15-17 for a given h' (pure).
+  double dam_depth_for(double area_ratio) const;
+  void profile_for(double h, double& u_bar, double& alpha, double& beta) const;
+  const FlowState& state() const { return state_; }
+  const FlowSettings& settings() const { return s_; }
+
+ private:
+  void update(const BodyStore& bodies, double time_s);
+  double front_x(double time_s) const;
+
+  FlowSettings s_;
+  FlowGeometry g_;
+  Random rng_;
+  double surface_ = 0.0;
+  double next_update_ = 0.0;
+  FlowState state_;
+  std::vector<double> uz_factor_;  // per boulder id: U_z / U_d, resampled each update
+};
+
+// Submerged part of a sphere of radius r whose lowest point is `s` below the surface (0..2r).
+double submerged_cap_area(double r, double s);    // projected area of the wet segment
+double submerged_cap_volume(double r, double s);  // volume of the wet cap
+
+}  // namespace sabodem

@@ -1,0 +1,53 @@
+// The load history of a run and the figures a designer reads off it (the summary): when the
+// debris front reached the dam, the load one second later, the peak, and the plateau, the mean
+// over front + 3 s to front + 5 s of the load as the experiment measured it (the load cell when the
+// dam is hung, Eq. 23 otherwise), for every evaluation method.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/observe/observer.h"
+
+namespace sabodem {
+
+struct LoadPoint {
+  double t_s = 0.0;
+  double total_n = 0.0;    // Eq. 23
+  double contact_n = 0.0;  // Eq. 20 summed
+  double shear_n = 0.0;    // Eq. 21 summed
+  double load_cell_n = 0.0;
+  std::size_t structure_contacts = 0;
+};
+
+struct LoadSummary {
+  bool front_arrived = false;
+  double front_arrival_s = 0.0;
+  double load_at_front_plus_1s_n = 0.0;
+  double peak_load_n = 0.0;
+  double peak_time_s = 0.0;
+  bool plateau_complete = false;  // the run reached front + 5 s
+  double plateau_load_n = 0.0;
+  double plateau_total_n = 0.0;      // Eq. 23
+  double plateau_contact_n = 0.0;    // Eq. 20
+  double plateau_shear_n = 0.0;      // Eq. 21
+  double plateau_load_cell_n = 0.0;  // load cell
+  double plateau_sd_n = 0.0;         // standard deviation of the measured load over the window
+};
+
+class LoadHistory {
+ public:
+  explicit LoadHistory(bool measured_by_load_cell = true) : load_cell_(measured_by_load_cell) {}
+  void add(const Sample& s);
+  void add(const LoadPoint& p) { points_.push_back(p); }
+  const std::vector<LoadPoint>& points() const { return points_; }
+  // the load as the experiment measured it
+  double measured(const LoadPoint& p) const { return load_cell_ ? p.load_cell_n : p.total_n; }
+  LoadSummary summary(double plateau_from_s = 3.0, double plateau_to_s = 5.0) const;
+
+ private:
+  bool load_cell_;
+  std::vector<LoadPoint> points_;
+};
+
+}  // namespace sabodem

@@ -1,0 +1,95 @@
+// Everything a case specifies, as plain settings structs with defaults that reproduce the reference
+// paper's experiment. Field names follow the case file (proto/sabodem/v1/case.proto), so that an
+// error names the same path the user wrote ("flow.depth_m"). The engine knows nothing of the proto;
+// the server maps one onto the other (server/case_mapping.cc).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "engine/contact/contact_params.h"
+#include "engine/flow/water_flow.h"
+#include "engine/integrate/integrator.h"
+#include "engine/scene/dam_builder.h"
+
+namespace sabodem {
+
+struct FlumeSettings {
+  double length_m = 4.35;
+  double width_m = 0.30;
+  double wall_height_m = 0.50;
+  double slope_deg = 11.4;
+};
+
+struct BoulderSettings {
+  int count = 1000;
+  double diameter_min_m = 0.030;
+  double diameter_max_m = 0.040;
+  double specific_gravity = 2.6;
+  // The pile's downstream face lies this far upstream of the dam's upstream face (the experiment's
+  // 3.5 m). The pile fills the channel's width upstream of that face, in a jittered lattice.
+  double release_distance_m = 3.5;
+  double lattice_spacing_factor = 1.05;  // lattice pitch / largest diameter
+  double initial_velocity_mps = 0.0;     // along the bed, at release
+};
+
+// Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
+struct ContactSettings {
+  ContactParams boulder_boulder;
+  ContactParams boulder_wall;
+  ContactParams boulder_dam;
+};
+
+struct NumericsSettings {
+  double time_step_s = 0.0;  // 0: from the physics
+  double contact_step_fraction = 0.2;
+  double spring_step_fraction = 0.7;
+  RotationMethod rotation = RotationMethod::kQuaternion;
+  double skin_m = 0.0;  // 0: a tenth of the largest boulder diameter
+  double max_overlap_fraction = 0.25;
+  bool allow_above_critical = false;  // stability studies only
+  bool boulder_orientation = false;   // integrate boulder orientation (output only)
+};
+
+struct OutputSettings {
+  double end_time_s = 7.0;
+  double sample_interval_s = 0.005;
+  double snapshot_interval_s = 0.1;  // 0: no snapshots
+};
+
+// Design-guideline loads to compare against (paper Section 4.4).
+struct DesignSettings {
+  double internal_friction_deg = 35.0;  // phi_e
+  double unit_weight_n_m3 = 15.9e3;     // gamma_e
+  // C_e convention: Coulomb's active coefficient for a vertical back and a level deposit, with
+  // this wall friction, horizontal component. 0 gives Rankine's tan^2(45 - phi/2).
+  double wall_friction_deg = 35.0;
+  double deposit_height_m = 0.0;  // h; 0: the dam height
+  double width_m = 0.0;           // B; 0: the channel width
+  // debris fluid force F = gamma_d / g D_d U^2 B (Japanese design standard)
+  double debris_unit_weight_n_m3 = 0.0;  // 0: unit_weight_n_m3
+  double flow_depth_m = 0.0;             // 0: flow.depth_m
+  double flow_velocity_mps = 0.0;        // 0: flow.mean_velocity_mps
+};
+
+struct CaseSettings {
+  std::string name = "flume-1-40";
+  std::uint64_t seed = 1;
+  FlumeSettings flume;
+  bool has_dam = true;
+  DamSettings dam;
+  BoulderSettings boulders;
+  FlowSettings flow;
+  ContactSettings contact;
+  NumericsSettings numerics;
+  OutputSettings output;
+  DesignSettings design;
+  double gravity_mps2 = 9.81;
+  // resource limits the server applies (0: none)
+  std::size_t max_elements = 0;
+};
+
+// The reference paper's experiment: the defaults, with the dam placed 0.35 m from the outflow end.
+CaseSettings paper_flume_case();
+
+}  // namespace sabodem

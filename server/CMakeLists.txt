@@ -1,0 +1,19 @@
+find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
+
+add_library(sabodem_server_lib
+  case_mapping.cc
+  record_log.cc
+  job_store.cc
+  job_manager.cc
+  result_files.cc
+  simulation_service.cc
+  server_runtime.cc)
+target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
+  gRPC::grpc++_reflection spdlog::spdlog Threads::Threads)
+target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
+
+add_executable(sabodem-server server_main.cc)
+target_include_directories(sabodem-server PRIVATE ${CLI11_INCLUDE})
+target_link_libraries(sabodem-server PRIVATE sabodem_server_lib)
+target_compile_options(sabodem-server PRIVATE ${SABODEM_WARNINGS})

@@ -1,0 +1,331 @@
+#include "server/case_mapping.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "engine/scene/case_builder.h"
+
+namespace sabodem::server {
+namespace {
+
+// copy a present optional field into the settings
+template <class T, class U>
+void take(bool has, U value, T& into) {
+  if (has) into = static_cast<T>(value);
+}
+
+#define TAKE(msg, field, into) take((msg).has_##field(), (msg).field(), into)
+
+void contact_from(const v1::ContactLaw& m, ContactParams& p) {
+  TAKE(m, normal_stiffness_n_per_m, p.normal_stiffness);
+  TAKE(m, tangential_stiffness_n_per_m, p.tangential_stiffness);
+  TAKE(m, damping_ratio, p.normal_damping_ratio);
+  TAKE(m, damping_rate_per_s, p.normal_damping_rate);
+  TAKE(m, tangential_damping_ratio, p.tangential_damping_ratio);
+  TAKE(m, friction, p.friction);
+  TAKE(m, cohesion_n, p.cohesion);
+  TAKE(m, rolling_friction, p.rolling_friction);
+  TAKE(m, rolling_stiffness_factor, p.rolling_stiffness_factor);
+  TAKE(m, rolling_damping_ratio, p.rolling_damping_ratio);
+}
+
+void contact_to(const ContactParams& p, v1::ContactLaw* m) {
+  m->set_normal_stiffness_n_per_m(p.normal_stiffness);
+  m->set_tangential_stiffness_n_per_m(p.tangential_stiffness);
+  m->set_damping_ratio(p.normal_damping_ratio);
+  m->set_damping_rate_per_s(p.normal_damping_rate);
+  m->set_tangential_damping_ratio(p.tangential_damping_ratio);
+  m->set_friction(p.friction);
+  m->set_cohesion_n(p.cohesion);
+  m->set_rolling_friction(p.rolling_friction);
+  m->set_rolling_stiffness_factor(p.rolling_stiffness_factor);
+  m->set_rolling_damping_ratio(p.rolling_damping_ratio);
+}
+
+// The paper's contact law (Table 1) with the tangential dashpot at the same ratio as the normal
+// one, as in the DEM family the paper belongs to.
+ContactParams paper_contact() {
+  ContactParams p;
+  p.tangential_damping_ratio = 0.8;
+  return p;
+}
+
+}  // namespace
+
+Result<v1::Case> parse_case_json(const std::string& text) {
+  v1::Case c;
+  google::protobuf::util::JsonParseOptions opt;
+  opt.ignore_unknown_fields = false;
+  const auto st = google::protobuf::util::JsonStringToMessage(text, &c, opt);
+  if (!st.ok()) {
+    std::string msg(st.message());
+    // the parser's messages are terse ("Unexpected token."): say what file it is about
+    return Error::invalid("case_json",
+                          "not a valid case file (proto3 JSON of sabodem.v1.Case): " + msg);
+  }
+  return c;
+}
+
+Result<v1::Case> case_from_spec(const v1::CaseSpec& spec) {
+  switch (spec.spec_case()) {
+    case v1::CaseSpec::kCase:
+      return spec.case_();
+    case v1::CaseSpec::kCaseJson:
+      return parse_case_json(spec.case_json());
+    case v1::CaseSpec::SPEC_NOT_SET:
+      break;
+  }
+  return Error::invalid("spec", "empty: give a case or the text of a case file");
+}
+
+CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) {
+  CaseSettings s = paper_flume_case();
+  s.contact.boulder_boulder = s.contact.boulder_wall = s.contact.boulder_dam = paper_contact();
+  if (c.has_name()) s.name = c.name();
+  if (c.has_seed()) s.seed = c.seed();
+  TAKE(c, gravity_mps2, s.gravity_mps2);
+
+  const v1::Flume& f = c.flume();
+  TAKE(f, length_m, s.flume.length_m);
+  TAKE(f, width_m, s.flume.width_m);
+  TAKE(f, wall_height_m, s.flume.wall_height_m);
+  TAKE(f, slope_deg, s.flume.slope_deg);
+
+  s.has_dam = c.has_dam();
+  if (c.has_dam()) {
+    const v1::Dam& d = c.dam();
+    DamSettings& o = s.dam;
+    TAKE(d, upstream_face_x_m, o.upstream_face_x_m);
+    TAKE(d, centre_y_m, o.centre_y_m);
+    TAKE(d, height_m, o.height_m);
+    TAKE(d, width_m, o.width_m);
+    TAKE(d, depth_m, o.depth_m);
+    TAKE(d, columns_per_face, o.columns_per_face);
+    TAKE(d, clear_gap_m, o.clear_gap_m);
+    if (d.beam_levels_size() > 64 && violations)
+      violations->push_back(
+          {"dam.beam_levels", "at most 64 levels, got " + std::to_string(d.beam_levels_size())});
+    if (d.beam_levels_size() > 0)
+      o.beam_levels.assign(d.beam_levels().begin(),
+                           d.beam_levels().begin() + std::min(d.beam_levels_size(), 64));
+    TAKE(d, side_braces, o.side_braces);
+    TAKE(d, pipe_diameter_m, o.pipe_diameter_m);
+    TAKE(d, wall_thickness_m, o.wall_thickness_m);
+    const v1::Material& m = d.material();
+    TAKE(m, youngs_modulus_pa, o.material.youngs_modulus_pa);
+    TAKE(m, shear_modulus_pa, o.material.shear_modulus_pa);
+    TAKE(m, density_kg_m3, o.material.density_kg_m3);
+    TAKE(m, yield_stress_pa, o.material.yield_stress_pa);
+    TAKE(d, column_elements, o.column_elements);
+    TAKE(d, beam_elements, o.beam_elements);
+    TAKE(d, damping_ratio, o.damping_ratio);
+    if (d.support() == v1::FIXED_BASE) o.support = DamSupport::kFixedBase;
+    if (d.support() == v1::HUNG) o.support = DamSupport::kHung;
+    TAKE(d, load_cell_stiffness_n_per_m, o.load_cell_stiffness_n_per_m);
+    TAKE(d, load_cell_rotational_stiffness_nm_per_rad, o.load_cell_rotational_stiffness_nm_per_rad);
+    TAKE(d, base_clearance_m, o.base_clearance_m);
+  }
+
+  const v1::Boulders& b = c.boulders();
+  TAKE(b, count, s.boulders.count);
+  TAKE(b, diameter_min_m, s.boulders.diameter_min_m);
+  TAKE(b, diameter_max_m, s.boulders.diameter_max_m);
+  TAKE(b, specific_gravity, s.boulders.specific_gravity);
+  TAKE(b, release_distance_m, s.boulders.release_distance_m);
+  TAKE(b, lattice_spacing_factor, s.boulders.lattice_spacing_factor);
+  TAKE(b, initial_velocity_mps, s.boulders.initial_velocity_mps);
+
+  const v1::Flow& w = c.flow();
+  FlowSettings& fl = s.flow;
+  TAKE(w, enabled, fl.enabled);
+  TAKE(w, mean_velocity_mps, fl.mean_velocity_mps);
+  TAKE(w, depth_m, fl.depth_m);
+  TAKE(w, drag_coefficient, fl.drag_coefficient);
+  TAKE(w, water_density_kg_m3, fl.water_density_kg_m3);
+  TAKE(w, buoyancy, fl.buoyancy);
+  TAKE(w, trapping_length_m, fl.trapping_length_m);
+  TAKE(w, section_coefficient, fl.section_coefficient);
+  TAKE(w, column_angle_deg, fl.column_angle_deg);
+  TAKE(w, capture_speed_mps, fl.capture_speed_mps);
+  TAKE(w, turbulence, fl.turbulence);
+  TAKE(w, update_interval_s, fl.update_interval_s);
+  TAKE(w, advancing_front, fl.advancing_front);
+  TAKE(w, drag_on_structure, fl.drag_on_structure);
+
+  const v1::Contact& ct = c.contact();
+  for (ContactParams* p :
+       {&s.contact.boulder_boulder, &s.contact.boulder_wall, &s.contact.boulder_dam})
+    contact_from(ct.all(), *p);
+  contact_from(ct.boulder_boulder(), s.contact.boulder_boulder);
+  contact_from(ct.boulder_wall(), s.contact.boulder_wall);
+  contact_from(ct.boulder_dam(), s.contact.boulder_dam);
+
+  const v1::Numerics& n = c.numerics();
+  NumericsSettings& nu = s.numerics;
+  TAKE(n, time_step_s, nu.time_step_s);
+  TAKE(n, contact_step_fraction, nu.contact_step_fraction);
+  TAKE(n, spring_step_fraction, nu.spring_step_fraction);
+  if (n.rotation() == v1::POSTURE_MATRIX) nu.rotation = RotationMethod::kPostureMatrix;
+  TAKE(n, skin_m, nu.skin_m);
+  TAKE(n, max_overlap_fraction, nu.max_overlap_fraction);
+  TAKE(n, allow_above_critical, nu.allow_above_critical);
+  TAKE(n, boulder_orientation, nu.boulder_orientation);
+
+  const v1::Output& o = c.output();
+  TAKE(o, end_time_s, s.output.end_time_s);
+  TAKE(o, sample_interval_s, s.output.sample_interval_s);
+  TAKE(o, snapshot_interval_s, s.output.snapshot_interval_s);
+
+  const v1::Design& d = c.design();
+  TAKE(d, internal_friction_deg, s.design.internal_friction_deg);
+  TAKE(d, unit_weight_n_m3, s.design.unit_weight_n_m3);
+  TAKE(d, wall_friction_deg, s.design.wall_friction_deg);
+  TAKE(d, deposit_height_m, s.design.deposit_height_m);
+  TAKE(d, width_m, s.design.width_m);
+  TAKE(d, debris_unit_weight_n_m3, s.design.debris_unit_weight_n_m3);
+  TAKE(d, flow_depth_m, s.design.flow_depth_m);
+  TAKE(d, flow_velocity_mps, s.design.flow_velocity_mps);
+
+  if (violations && c.ensemble().has_members() &&
+      (c.ensemble().members() < 1 || c.ensemble().members() > 64))
+    violations->push_back(
+        {"ensemble.members", "must be in [1, 64], got " + std::to_string(c.ensemble().members())});
+  return s;
+}
+
+v1::Case to_proto(const CaseSettings& s) {
+  v1::Case c;
+  c.set_name(s.name);
+  c.set_seed(s.seed);
+  c.set_gravity_mps2(s.gravity_mps2);
+  v1::Flume* f = c.mutable_flume();
+  f->set_length_m(s.flume.length_m);
+  f->set_width_m(s.flume.width_m);
+  f->set_wall_height_m(s.flume.wall_height_m);
+  f->set_slope_deg(s.flume.slope_deg);
+  if (s.has_dam) {
+    const DamSettings& o = s.dam;
+    v1::Dam* d = c.mutable_dam();
+    d->set_upstream_face_x_m(o.upstream_face_x_m);
+    d->set_centre_y_m(o.centre_y_m);
+    d->set_height_m(o.height_m);
+    d->set_width_m(o.width_m);
+    d->set_depth_m(o.depth_m);
+    d->set_columns_per_face(o.columns_per_face);
+    d->set_clear_gap_m(o.clear_gap_m);
+    for (double l : o.beam_levels) d->add_beam_levels(l);
+    d->set_side_braces(o.side_braces);
+    d->set_pipe_diameter_m(o.pipe_diameter_m);
+    d->set_wall_thickness_m(o.wall_thickness_m);
+    d->mutable_material()->set_youngs_modulus_pa(o.material.youngs_modulus_pa);
+    d->mutable_material()->set_shear_modulus_pa(o.material.shear_modulus_pa);
+    d->mutable_material()->set_density_kg_m3(o.material.density_kg_m3);
+    d->mutable_material()->set_yield_stress_pa(o.material.yield_stress_pa);
+    d->set_column_elements(o.column_elements);
+    d->set_beam_elements(o.beam_elements);
+    d->set_damping_ratio(o.damping_ratio);
+    d->set_support(o.support == DamSupport::kFixedBase ? v1::FIXED_BASE : v1::HUNG);
+    d->set_load_cell_stiffness_n_per_m(o.load_cell_stiffness_n_per_m);
+    d->set_load_cell_rotational_stiffness_nm_per_rad(o.load_cell_rotational_stiffness_nm_per_rad);
+    d->set_base_clearance_m(o.base_clearance_m);
+  }
+  v1::Boulders* b = c.mutable_boulders();
+  b->set_count(s.boulders.count);
+  b->set_diameter_min_m(s.boulders.diameter_min_m);
+  b->set_diameter_max_m(s.boulders.diameter_max_m);
+  b->set_specific_gravity(s.boulders.specific_gravity);
+  b->set_release_distance_m(s.boulders.release_distance_m);
+  b->set_lattice_spacing_factor(s.boulders.lattice_spacing_factor);
+  b->set_initial_velocity_mps(s.boulders.initial_velocity_mps);
+  v1::Flow* w = c.mutable_flow();
+  const FlowSettings& fl = s.flow;
+  w->set_enabled(fl.enabled);
+  w->set_mean_velocity_mps(fl.mean_velocity_mps);
+  w->set_depth_m(fl.depth_m);
+  w->set_drag_coefficient(fl.drag_coefficient);
+  w->set_water_density_kg_m3(fl.water_density_kg_m3);
+  w->set_buoyancy(fl.buoyancy);
+  w->set_trapping_length_m(fl.trapping_length_m);
+  w->set_section_coefficient(fl.section_coefficient);
+  w->set_column_angle_deg(fl.column_angle_deg);
+  w->set_capture_speed_mps(fl.capture_speed_mps);
+  w->set_turbulence(fl.turbulence);
+  w->set_update_interval_s(fl.update_interval_s);
+  w->set_advancing_front(fl.advancing_front);
+  w->set_drag_on_structure(fl.drag_on_structure);
+  contact_to(s.contact.boulder_boulder, c.mutable_contact()->mutable_boulder_boulder());
+  contact_to(s.contact.boulder_wall, c.mutable_contact()->mutable_boulder_wall());
+  contact_to(s.contact.boulder_dam, c.mutable_contact()->mutable_boulder_dam());
+  v1::Numerics* n = c.mutable_numerics();
+  const NumericsSettings& nu = s.numerics;
+  n->set_time_step_s(nu.time_step_s);
+  n->set_contact_step_fraction(nu.contact_step_fraction);
+  n->set_spring_step_fraction(nu.spring_step_fraction);
+  n->set_rotation(nu.rotation == RotationMethod::kPostureMatrix ? v1::POSTURE_MATRIX
+                                                                : v1::QUATERNION);
+  n->set_skin_m(nu.skin_m);
+  n->set_max_overlap_fraction(nu.max_overlap_fraction);
+  n->set_allow_above_critical(nu.allow_above_critical);
+  n->set_boulder_orientation(nu.boulder_orientation);
+  v1::Output* o = c.mutable_output();
+  o->set_end_time_s(s.output.end_time_s);
+  o->set_sample_interval_s(s.output.sample_interval_s);
+  o->set_snapshot_interval_s(s.output.snapshot_interval_s);
+  v1::Design* d = c.mutable_design();
+  d->set_internal_friction_deg(s.design.internal_friction_deg);
+  d->set_unit_weight_n_m3(s.design.unit_weight_n_m3);
+  d->set_wall_friction_deg(s.design.wall_friction_deg);
+  d->set_deposit_height_m(s.design.deposit_height_m);
+  d->set_width_m(s.design.width_m);
+  d->set_debris_unit_weight_n_m3(s.design.debris_unit_weight_n_m3);
+  d->set_flow_depth_m(s.design.flow_depth_m);
+  d->set_flow_velocity_mps(s.design.flow_velocity_mps);
+  return c;
+}
+
+std::vector<Violation> validate(const v1::Case& c, CaseSettings* out) {
+  std::vector<Violation> v;
+  CaseSettings s = to_settings(c, &v);
+  for (const Error& e : validate_case(s)) v.push_back({e.field, e.message});
+  if (out) *out = s;
+  return v;
+}
+
+std::string case_to_json(const v1::Case& c) {
+  google::protobuf::util::JsonPrintOptions opt;
+  opt.add_whitespace = true;
+  opt.preserve_proto_field_names = true;
+  std::string out;
+  (void)google::protobuf::util::MessageToJsonString(c, &out, opt);
+  return out;
+}
+
+grpc::Status to_grpc_status(const Error& e) {
+  const std::string msg = e.to_string();
+  switch (e.code) {
+    case ErrorCode::kInvalidArgument:
+      return {grpc::StatusCode::INVALID_ARGUMENT, msg};
+    case ErrorCode::kLimitExceeded:
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED, msg};
+    case ErrorCode::kCancelled:
+      return {grpc::StatusCode::CANCELLED, msg};
+    case ErrorCode::kInstability:
+      return {grpc::StatusCode::FAILED_PRECONDITION, msg};
+    case ErrorCode::kIo:
+      return {grpc::StatusCode::UNAVAILABLE, msg};
+    case ErrorCode::kInternal:
+      return {grpc::StatusCode::INTERNAL, msg};
+  }
+  return {grpc::StatusCode::UNKNOWN, msg};
+}
+
+grpc::Status invalid_argument(const std::vector<Violation>& v) {
+  std::ostringstream os;
+  os << "invalid case (" << v.size() << (v.size() == 1 ? " problem" : " problems") << "):";
+  for (const Violation& x : v) os << "\n  " << x.field << ": " << x.description;
+  return {grpc::StatusCode::INVALID_ARGUMENT, os.str()};
+}
+
+}  // namespace sabodem::server

@@ -1,0 +1,41 @@
+// The edge between the wire and the engine: a proto Case (or its JSON text) becomes engine
+// settings, with every problem reported by its field path ("flow.depth_m: must be > 0, got -0.1").
+// This is also the one place where engine errors turn into grpc::Status.
+#pragma once
+
+#include <grpcpp/support/status.h>
+
+#include <string>
+#include <vector>
+
+#include "engine/core/result.h"
+#include "engine/scene/case_settings.h"
+#include "sabodem/v1/service.pb.h"
+
+namespace sabodem::server {
+
+struct Violation {
+  std::string field;
+  std::string description;
+};
+
+// Parses a case file's text (proto3 JSON). Unknown fields, wrong types and malformed JSON are
+// violations with the parser's position.
+Result<v1::Case> parse_case_json(const std::string& text);
+Result<v1::Case> case_from_spec(const v1::CaseSpec& spec);
+
+// Proto to settings: absent fields take the engine defaults; present ones are copied as given.
+// Checks that only the wire can get wrong (NaN written where a count is meant, lists too long)
+// become violations; physical checks are the engine's (validate_case).
+CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations);
+// Settings back to a proto with every field present (ValidateCase's "normalized" case).
+v1::Case to_proto(const CaseSettings& s);
+
+// All violations of a case: mapping and engine validation together.
+std::vector<Violation> validate(const v1::Case& c, CaseSettings* settings_out);
+
+std::string case_to_json(const v1::Case& c);  // pretty, proto field names
+grpc::Status to_grpc_status(const Error& e);
+grpc::Status invalid_argument(const std::vector<Violation>& v);
+
+}  // namespace sabodem::server

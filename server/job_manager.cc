@@ -1,0 +1,599 @@
+#include "server/job_manager.h"
+
+#include <google/protobuf/util/time_util.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "engine/observe/load_history.h"
+#include "engine/scene/case_builder.h"
+#include "server/case_mapping.h"
+#include "server/result_files.h"
+
+namespace sabodem::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using google::protobuf::util::TimeUtil;
+
+google::protobuf::Timestamp now_ts() {
+  return TimeUtil::GetCurrentTime();
+}
+
+v1::LoadSample to_proto(const Sample& s, const Structure& st, std::int64_t seq, int member) {
+  v1::LoadSample out;
+  out.set_seq(seq);
+  out.set_t_s(s.time_s);
+  out.set_load_total_n(s.loads.total_n);
+  out.set_load_contact_n(s.loads.contact_n);
+  out.set_load_shear_n(s.loads.shear_n);
+  out.set_load_cell_n(s.loads.load_cell_n);
+  out.set_structure_contacts(static_cast<std::int32_t>(s.structure_contacts));
+  out.set_boulders(static_cast<std::int32_t>(s.boulders));
+  out.set_passed_boulders(static_cast<std::int32_t>(s.removed_downstream));
+  out.set_kinetic_energy_j(s.kinetic_energy_j);
+  out.set_ensemble_member(member);
+  const Vec3& dir = st.load_direction;
+  for (std::size_t m = 0; m < s.loads.members.size(); ++m) {
+    const MemberLoad& ml = s.loads.members[m];
+    v1::MemberSample* x = out.add_members();
+    x->set_member(static_cast<std::int32_t>(m));
+    x->set_contact_n(ml.contact.dot(dir));
+    x->set_shear_n(ml.shear.dot(dir));
+    x->set_axial_n(ml.axial.dot(dir));
+    x->set_max_moment_nm(ml.max_moment_nm);
+    x->set_max_stress_pa(ml.max_stress_pa);
+    x->set_utilisation(ml.utilisation);
+  }
+  return out;
+}
+
+v1::SnapshotChunk to_proto(const Snapshot& s, std::int64_t index) {
+  v1::SnapshotChunk out;
+  out.set_index(index);
+  out.set_t_s(s.time_s);
+  out.set_chunk(0);
+  out.set_chunks(1);
+  for (std::size_t i = 0; i < s.id.size(); ++i) {
+    out.add_ids(s.id[i]);
+    out.add_kinds(s.kind[i] == static_cast<std::uint8_t>(BodyKind::kBoulder) ? 0 : 1);
+    out.add_shapes(s.shape[i]);
+    for (int c = 0; c < 3; ++c) {
+      out.add_positions(static_cast<float>(s.position[i][c]));
+      out.add_velocities(static_cast<float>(s.velocity[i][c]));
+      out.add_axes(static_cast<float>(s.axis[i][c]));
+    }
+    out.add_radii(static_cast<float>(s.radius[i]));
+    out.add_half_lengths(static_cast<float>(s.half_length[i]));
+  }
+  return out;
+}
+
+// Boulders the dam holds at the end, and those that went past it.
+void count_boulders(const World& w, const CaseSettings& c, std::int64_t& trapped,
+                    std::int64_t& passed) {
+  trapped = 0;
+  passed = static_cast<std::int64_t>(w.removed_downstream());
+  if (!c.has_dam) return;
+  const BodyStore& b = w.bodies();
+  const double back = c.dam.upstream_face_x_m + c.dam.depth_m;
+  for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+    const double x = b.position[i].x();
+    if (x > back) {
+      ++passed;
+    } else if (x > c.dam.upstream_face_x_m - 1.0 &&
+               b.velocity[i].norm() < c.flow.capture_speed_mps) {
+      ++trapped;
+    }
+  }
+}
+
+// The engine's run, seen from the job: samples and snapshots go to the store as they come, and
+// the job's progress is refreshed a few times a second. Never waits on a reader.
+class JobObserver : public Observer {
+ public:
+  JobObserver(std::shared_ptr<JobEntry> e, const Structure& st, const ServerLimits& lim, int member,
+              int members, double end_time, double dt)
+      : e_(std::move(e)),
+        st_(st),
+        lim_(lim),
+        member_(member),
+        members_(members),
+        end_time_(end_time),
+        dt_(dt),
+        t0_(Clock::now()),
+        last_(t0_),
+        last_sync_(t0_) {}
+
+  void on_sample(const Sample& s) override {
+    if (failed_) return;
+    history.add(s);
+    RecordLog& log = e_->files->loads();
+    const auto seq = static_cast<std::int64_t>(log.size());
+    if (Status st = log.append(to_proto(s, st_, seq, member_).SerializeAsString()); !st) {
+      fail(st.error().to_string());
+      return;
+    }
+    check_bytes();
+    const auto now = Clock::now();
+    if (now - last_sync_ > std::chrono::seconds(1)) {
+      (void)log.sync();
+      last_sync_ = now;
+    }
+    if (now - last_ > std::chrono::milliseconds(250)) {
+      last_ = now;
+      publish(s);
+    } else {
+      std::lock_guard<std::mutex> lock(e_->mu);
+      e_->job.mutable_progress()->set_load_samples(seq + 1);
+      ++e_->version;
+      e_->changed.notify_all();  // streams of loads wake up; a notify never blocks
+    }
+  }
+
+  void on_snapshot(const Snapshot& s) override {
+    if (failed_ || member_ != 0) return;  // snapshots of the first ensemble member
+    RecordLog& log = e_->files->snapshots();
+    const auto index = static_cast<std::int64_t>(log.size());
+    if (Status st = log.append(to_proto(s, index).SerializeAsString()); !st) {
+      fail(st.error().to_string());
+      return;
+    }
+    check_bytes();
+    std::lock_guard<std::mutex> lock(e_->mu);
+    e_->job.mutable_progress()->set_snapshots(index + 1);
+    ++e_->version;
+    e_->changed.notify_all();
+  }
+
+  bool failed() const { return failed_; }
+  const std::string& failure() const { return failure_; }
+  LoadHistory history{true};
+
+ private:
+  void publish(const Sample& s) {
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const double rate = wall > 0.0 ? static_cast<double>(s.step) / wall : 0.0;
+    const double total_sim = end_time_ * members_;
+    const double done_sim = end_time_ * member_ + s.time_s;
+    std::lock_guard<std::mutex> lock(e_->mu);
+    v1::Progress* p = e_->job.mutable_progress();
+    p->set_sim_time_s(s.time_s);
+    p->set_end_time_s(end_time_);
+    p->set_fraction(total_sim > 0.0 ? done_sim / total_sim : 0.0);
+    p->set_steps(s.step);
+    p->set_steps_per_s(rate);
+    p->set_eta_s(rate > 0.0 ? (total_sim - done_sim) / dt_ / rate : 0.0);
+    p->set_load_samples(static_cast<std::int64_t>(e_->files->loads().size()));
+    p->set_ensemble_member(member_);
+    ++e_->version;
+    e_->changed.notify_all();
+  }
+  void check_bytes() {
+    const std::uint64_t bytes = e_->files->loads().bytes() + e_->files->snapshots().bytes();
+    if (lim_.max_output_bytes > 0 && bytes > lim_.max_output_bytes)
+      fail("output limit of " + std::to_string(lim_.max_output_bytes) + " bytes reached");
+  }
+  void fail(const std::string& why) {
+    failed_ = true;
+    failure_ = why;
+    e_->cancel = true;  // stops the engine at its next step
+  }
+
+  std::shared_ptr<JobEntry> e_;
+  const Structure& st_;
+  const ServerLimits& lim_;
+  int member_, members_;
+  double end_time_, dt_;
+  Clock::time_point t0_, last_, last_sync_;
+  bool failed_ = false;
+  std::string failure_;
+};
+
+void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::RunEstimate* est) {
+  const World& w = *scene.world;
+  const TimeStepReport& ts = w.time_step();
+  est->set_boulders(static_cast<std::int64_t>(scene.info.boulders));
+  est->set_structure_elements(
+      static_cast<std::int64_t>(scene.info.structure_cylinders + scene.info.structure_spheres));
+  est->set_connect_springs(static_cast<std::int64_t>(scene.info.connect_springs));
+  est->set_time_step_s(ts.dt_s);
+  est->set_critical_step_s(ts.critical_s);
+  est->set_limited_by(ts.limited_by);
+  est->set_margin(ts.margin);
+  est->set_steps(std::llround(c.output.end_time_s / ts.dt_s) * members);
+  est->set_samples(std::llround(c.output.end_time_s / c.output.sample_interval_s + 1) * members);
+  est->set_memory_bytes(static_cast<std::int64_t>(scene.info.memory_estimate_bytes));
+  est->set_design_load_n(scene.info.design.sediment_load_n);
+  est->set_fluid_force_n(scene.info.design.fluid_force_n);
+  est->set_design_convention(scene.info.design.convention);
+  est->set_ensemble_members(members);
+}
+
+}  // namespace
+
+JobManager::JobManager(JobStore& store, ServerLimits limits, int workers)
+    : store_(store), limits_(limits), workers_(std::max(1, workers)) {}
+
+JobManager::~JobManager() {
+  stop();
+}
+
+Status JobManager::start() {
+  if (Status s = store_.open(); !s) return s;
+  auto jobs = store_.load_all();
+  if (!jobs) return jobs.error();
+  for (v1::Job& job : *jobs) {
+    auto e = std::make_shared<JobEntry>();
+    e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()), true);
+    if (Status s = e->files->open(); !s) return s;
+    if (job.state() == v1::RUNNING) {
+      // the server stopped (or died) while it ran: what it stored stays, the job ends here
+      job.set_state(v1::INTERRUPTED);
+      job.set_error("the server stopped while the job ran");
+      *job.mutable_finished() = now_ts();
+      (void)e->files->save_job(job);
+    }
+    e->job = job;
+    if (job.state() == v1::QUEUED) {
+      auto text = store_.read_case(job.id());
+      auto parsed = text ? parse_case_json(*text) : Result<v1::Case>(text.error());
+      if (!parsed) {
+        e->job.set_state(v1::FAILED);
+        e->job.set_error("stored case unreadable: " + parsed.error().to_string());
+        (void)e->files->save_job(e->job);
+      } else {
+        e->settings = to_settings(*parsed, nullptr);
+        e->settings.max_elements = limits_.max_elements;
+        e->ensemble_members = parsed->ensemble().has_members() ? parsed->ensemble().members() : 1;
+        queue_.push_back(e);
+      }
+    }
+    jobs_[job.id()] = e;
+    order_.push_back(job.id());
+    if (!job.request_id().empty()) by_request_[job.request_id()] = job.id();
+  }
+  spdlog::info("job store {}: {} jobs, {} queued", store_.data_dir(), order_.size(), queue_.size());
+  for (int i = 0; i < workers_; ++i) threads_.emplace_back([this] { worker(); });
+  return {};
+}
+
+void JobManager::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_ && threads_.empty()) return;
+    stopping_ = true;
+    for (auto& [id, e] : jobs_) e->cancel = true;  // running jobs stop at their next step
+  }
+  queue_cv_.notify_all();
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+}
+
+Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, const v1::Case& c) {
+  std::unique_lock<std::mutex> lock(mu_);
+  if (!request_id.empty()) {
+    if (auto it = by_request_.find(request_id); it != by_request_.end())
+      return Submitted{jobs_[it->second]->snapshot(), true};
+  }
+  if (queue_.size() >= limits_.max_queue)
+    return Error{
+        ErrorCode::kLimitExceeded,
+        "the job queue is full (" + std::to_string(limits_.max_queue) + " queued); retry later",
+        ""};
+  lock.unlock();
+
+  CaseSettings settings;
+  std::vector<Violation> v = validate(c, &settings);
+  if (!v.empty()) {
+    return Error::invalid(v.front().field, invalid_argument(v).error_message());
+  }
+  settings.max_elements = limits_.max_elements;
+  const int members = c.ensemble().has_members() ? c.ensemble().members() : 1;
+  auto scene = build_case(settings);  // checks the time step against the built scene
+  if (!scene) return scene.error();
+  v1::Job job;
+  fill_estimate(*scene, settings, members, job.mutable_estimate());
+  if (job.estimate().steps() > limits_.max_steps)
+    return Error{ErrorCode::kLimitExceeded,
+                 "the case needs " + std::to_string(job.estimate().steps()) +
+                     " steps; this server runs at most " + std::to_string(limits_.max_steps) +
+                     " per job (raise numerics.time_step_s or lower output.end_time_s)",
+                 "output.end_time_s"};
+  for (std::size_t m = 0; m < scene->world->structure().members.size(); ++m) {
+    const Member& mem = scene->world->structure().members[m];
+    v1::MemberInfo* mi = job.add_members();
+    mi->set_index(static_cast<std::int32_t>(m));
+    mi->set_name(mem.name);
+    mi->set_kind(to_string(mem.kind));
+    mi->set_elements(static_cast<std::int32_t>(mem.elements.size()));
+  }
+  scene.value().world.reset();  // the worker builds its own
+
+  lock.lock();
+  if (!request_id.empty()) {  // a twin request may have landed meanwhile
+    if (auto it = by_request_.find(request_id); it != by_request_.end())
+      return Submitted{jobs_[it->second]->snapshot(), true};
+  }
+  if (queue_.size() >= limits_.max_queue)
+    return Error{ErrorCode::kLimitExceeded, "the job queue is full; retry later", ""};
+  job.set_id(store_.new_id());
+  job.set_request_id(request_id);
+  job.set_name(settings.name);
+  job.set_state(v1::QUEUED);
+  *job.mutable_created() = now_ts();
+  job.mutable_progress()->set_end_time_s(settings.output.end_time_s);
+  v1::Case normalized = to_proto(settings);
+  *normalized.mutable_ensemble() = c.ensemble();
+  if (Status s = store_.create(job, case_to_json(normalized)); !s) return s.error();
+  auto e = std::make_shared<JobEntry>();
+  e->job = job;
+  e->settings = settings;
+  e->ensemble_members = members;
+  e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()), true);
+  if (Status s = e->files->open(); !s) return s.error();
+  jobs_[job.id()] = e;
+  order_.push_back(job.id());
+  if (!request_id.empty()) by_request_[request_id] = job.id();
+  queue_.push_back(e);
+  lock.unlock();
+  queue_cv_.notify_one();
+  spdlog::info("job {} queued: '{}', {} steps, dt {:.3g} s", job.id(), job.name(),
+               job.estimate().steps(), job.estimate().time_step_s());
+  return Submitted{job, false};
+}
+
+std::shared_ptr<JobEntry> JobManager::find(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second;
+}
+
+std::vector<std::shared_ptr<JobEntry>> JobManager::list() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::shared_ptr<JobEntry>> out;
+  for (const std::string& id : order_) out.push_back(jobs_[id]);
+  return out;
+}
+
+Result<v1::Job> JobManager::cancel(const std::string& id) {
+  std::shared_ptr<JobEntry> e = find(id);
+  if (!e) return Error::invalid("id", "no job " + id);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = std::find(queue_.begin(), queue_.end(), e);
+    if (it != queue_.end()) {  // never started: cancelled right here
+      queue_.erase(it);
+      finish(e, v1::CANCELLED, "cancelled before it started");
+      return e->snapshot();
+    }
+  }
+  e->cancel = true;  // a running job stops at its next step
+  return e->snapshot();
+}
+
+void JobManager::worker() {
+  for (;;) {
+    std::shared_ptr<JobEntry> e;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      e = queue_.front();
+      queue_.pop_front();
+    }
+    run(e);
+  }
+}
+
+void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
+                        const std::string& error) {
+  std::lock_guard<std::mutex> lock(e->mu);
+  e->job.set_state(state);
+  e->job.set_error(error);
+  *e->job.mutable_finished() = now_ts();
+  (void)e->files->loads().sync();
+  (void)e->files->snapshots().sync();
+  if (Status s = e->files->save_job(e->job); !s)
+    spdlog::error("job {}: {}", e->job.id(), s.error().message);
+  ++e->version;
+  e->changed.notify_all();
+  spdlog::info("job {} {}{}{}", e->job.id(), v1::JobState_Name(state), error.empty() ? "" : ": ",
+               error);
+}
+
+void JobManager::run(const std::shared_ptr<JobEntry>& e) {
+  if (e->cancel) {
+    finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED, "cancelled before it started");
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(e->mu);
+    e->job.set_state(v1::RUNNING);
+    *e->job.mutable_started() = now_ts();
+    (void)e->files->save_job(e->job);
+    ++e->version;
+    e->changed.notify_all();
+  }
+  const auto t0 = Clock::now();
+  const int members = std::max(1, e->ensemble_members);
+  std::vector<LoadSummary> summaries;
+  std::vector<std::int64_t> trapped(members), passed(members);
+  double dt = 0.0;
+  std::int64_t steps = 0;
+  DesignLoads design;
+  bool hung = true;
+  for (int m = 0; m < members; ++m) {
+    CaseSettings s = e->settings;
+    s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
+    auto scene = build_case(s);
+    if (!scene) {
+      finish(e, v1::FAILED, scene.error().to_string());
+      return;
+    }
+    World& w = *scene->world;
+    design = scene->info.design;
+    hung = !s.has_dam || s.dam.support == DamSupport::kHung;
+    dt = w.dt();
+    JobObserver obs(e, w.structure(), limits_, m, members, s.output.end_time_s, w.dt());
+    obs.history = LoadHistory(hung);
+    RunOptions ro;
+    ro.end_time_s = s.output.end_time_s;
+    ro.sample_interval_s = s.output.sample_interval_s;
+    ro.snapshot_interval_s = s.output.snapshot_interval_s;
+    ro.cancel = &e->cancel;
+    ro.max_steps = limits_.max_steps;
+    const double used = std::chrono::duration<double>(Clock::now() - t0).count();
+    ro.max_wall_s = std::max(1.0, limits_.max_wall_s - used);
+    const Status st = w.run(ro, &obs);
+    steps += w.steps();
+    if (obs.failed()) {
+      finish(e, v1::FAILED, obs.failure());
+      return;
+    }
+    if (!st) {
+      if (st.error().code == ErrorCode::kCancelled) {
+        finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED,
+               stopping_ ? "the server stopped while the job ran" : "cancelled");
+      } else {
+        finish(e, v1::FAILED, st.error().to_string());
+      }
+      return;
+    }
+    summaries.push_back(obs.history.summary());
+    count_boulders(w, s, trapped[m], passed[m]);
+  }
+
+  // ---- results ----
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  auto summary_of = [&](int m) {
+    const LoadSummary& ls = summaries[m];
+    v1::Summary out;
+    out.set_front_arrived(ls.front_arrived);
+    out.set_front_arrival_s(ls.front_arrival_s);
+    out.set_load_at_front_plus_1s_n(ls.load_at_front_plus_1s_n);
+    out.set_peak_load_n(ls.peak_load_n);
+    out.set_peak_time_s(ls.peak_time_s);
+    out.set_plateau_load_n(ls.plateau_load_n);
+    out.set_plateau_sd_n(ls.plateau_sd_n);
+    out.set_plateau_complete(ls.plateau_complete);
+    v1::PlateauByMethod* pm = out.mutable_plateau_by_method_n();
+    pm->set_eq20(ls.plateau_contact_n);
+    pm->set_eq21(ls.plateau_shear_n);
+    pm->set_eq23(ls.plateau_total_n);
+    pm->set_load_cell(ls.plateau_load_cell_n);
+    out.set_design_load_n(design.sediment_load_n);
+    out.set_design_ratio(design.sediment_load_n > 0.0 ? ls.plateau_load_n / design.sediment_load_n
+                                                      : 0.0);
+    out.set_fluid_force_n(design.fluid_force_n);
+    out.set_trapped_boulders(trapped[m]);
+    out.set_passed_boulders(passed[m]);
+    out.set_measured_by(hung ? "load_cell" : "eq23");
+    return out;
+  };
+  v1::Summary summary = summary_of(0);
+  if (members > 1) {
+    // ensemble: the mean of every figure, and its standard deviation beside it
+    std::vector<v1::Summary> all;
+    for (int m = 0; m < members; ++m) all.push_back(summary_of(m));
+    const google::protobuf::Descriptor* d = v1::Summary::descriptor();
+    const google::protobuf::Reflection* r = v1::Summary::GetReflection();
+    v1::Summary mean = all[0], sd;
+    auto mean_sd = [&](auto get, auto set_mean, auto set_sd) {
+      double s1 = 0, s2 = 0;
+      for (const v1::Summary& x : all) {
+        s1 += get(x);
+        s2 += get(x) * get(x);
+      }
+      const double mu = s1 / members;
+      set_mean(mu);
+      set_sd(std::sqrt(std::max(0.0, (s2 - members * mu * mu) / (members - 1))));
+    };
+    for (int f = 0; f < d->field_count(); ++f) {
+      const google::protobuf::FieldDescriptor* fd = d->field(f);
+      if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) {
+        mean_sd([&](const v1::Summary& x) { return r->GetDouble(x, fd); },
+                [&](double v) { r->SetDouble(&mean, fd, v); },
+                [&](double v) { r->SetDouble(&sd, fd, v); });
+      } else if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_INT64) {
+        mean_sd([&](const v1::Summary& x) { return static_cast<double>(r->GetInt64(x, fd)); },
+                [&](double v) { r->SetInt64(&mean, fd, std::llround(v)); },
+                [&](double v) { r->SetInt64(&sd, fd, std::llround(v)); });
+      }
+    }
+    const google::protobuf::Descriptor* pd = v1::PlateauByMethod::descriptor();
+    for (int f = 0; f < pd->field_count(); ++f) {
+      const google::protobuf::FieldDescriptor* fd = pd->field(f);
+      const google::protobuf::Reflection* pr = v1::PlateauByMethod::GetReflection();
+      mean_sd([&](const v1::Summary& x) { return pr->GetDouble(x.plateau_by_method_n(), fd); },
+              [&](double v) { pr->SetDouble(mean.mutable_plateau_by_method_n(), fd, v); },
+              [&](double v) { pr->SetDouble(sd.mutable_plateau_by_method_n(), fd, v); });
+    }
+    summary = mean;
+    *summary.mutable_ensemble_sd() = sd;
+  }
+  summary.set_dt_s(dt);
+  summary.set_steps(steps);
+  summary.set_wall_s(wall);
+  summary.set_ensemble_members(members);
+
+  const std::string rdir = e->files->results_dir();
+  std::vector<std::string> files;
+  auto put = [&](const std::string& name, const std::string& content) -> bool {
+    if (Status s = write_file_atomic(rdir + "/" + name, content); !s) {
+      finish(e, v1::FAILED, s.error().to_string());
+      return false;
+    }
+    files.push_back(name);
+    return true;
+  };
+  auto records = e->files->loads().read(0, e->files->loads().size());
+  if (!records) {
+    finish(e, v1::FAILED, records.error().to_string());
+    return;
+  }
+  std::vector<v1::LoadSample> samples(records->size());
+  for (std::size_t i = 0; i < records->size(); ++i) samples[i].ParseFromString((*records)[i]);
+  const std::vector<v1::MemberInfo> member_info(e->job.members().begin(), e->job.members().end());
+  if (!put("loads.csv", loads_csv(samples, members > 1))) return;
+  if (!put("members.csv", members_csv(samples, member_info))) return;
+  if (members > 1 && !put("loads_band.csv", band_csv(samples, members))) return;
+  if (!put("summary.json", summary_json(summary))) return;
+  {
+    auto text = store_.read_case(e->job.id());
+    if (text && !put("case.json", *text)) return;
+  }
+  // VTK series from the stored snapshots
+  std::filesystem::create_directories(rdir + "/vtk");
+  std::vector<std::pair<double, std::vector<std::string>>> steps_pvd;
+  const std::size_t nsnap = e->files->snapshots().size();
+  for (std::size_t i = 0; i < nsnap; ++i) {
+    auto rec = e->files->snapshots().read(i, 1);
+    if (!rec || rec->empty()) break;
+    v1::SnapshotChunk chunk;
+    chunk.ParseFromString(rec->front());
+    auto names = write_snapshot_vtp(rdir + "/vtk", static_cast<int>(i), chunk);
+    if (!names) {
+      finish(e, v1::FAILED, names.error().to_string());
+      return;
+    }
+    for (const std::string& n : *names) files.push_back("vtk/" + n);
+    steps_pvd.emplace_back(chunk.t_s(), *names);
+  }
+  if (nsnap > 0 && !put("snapshots.pvd", pvd(steps_pvd))) return;
+  {
+    std::lock_guard<std::mutex> lock(e->mu);
+    *e->job.mutable_summary() = summary;
+    e->job.clear_result_files();
+    for (const std::string& f : files) e->job.add_result_files(f);
+    v1::Progress* p = e->job.mutable_progress();
+    p->set_fraction(1.0);
+    p->set_eta_s(0.0);
+    p->set_sim_time_s(e->settings.output.end_time_s);
+  }
+  finish(e, v1::SUCCEEDED, "");
+}
+
+}  // namespace sabodem::server

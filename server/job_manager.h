@@ -1,0 +1,96 @@
+// Jobs: a bounded queue, a pool of worker threads that run the engine, cancellation, per-job
+// limits. RPC handlers never run a simulation step: they enqueue, read the store, or wait on a
+// job's condition variable for news.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/scene/case_settings.h"
+#include "sabodem/v1/service.pb.h"
+#include "server/job_store.h"
+
+namespace sabodem::server {
+
+struct ServerLimits {
+  std::size_t max_queue = 16;                   // queued jobs; more is RESOURCE_EXHAUSTED
+  std::size_t max_elements = 200000;            // boulders + structure elements per case
+  std::int64_t max_steps = 200000000;           // time steps per job (all ensemble members)
+  double max_wall_s = 24 * 3600.0;              // per job
+  std::uint64_t max_output_bytes = 8ull << 30;  // stored samples and snapshots per job
+};
+
+// One job as the server holds it: the record, its files, and a condition variable that streams
+// wait on. `version` grows with every change a watcher should see.
+struct JobEntry {
+  std::mutex mu;
+  std::condition_variable changed;
+  v1::Job job;
+  std::uint64_t version = 0;
+  std::unique_ptr<JobFiles> files;
+  std::atomic<bool> cancel{false};
+  CaseSettings settings;
+  int ensemble_members = 1;
+
+  v1::Job snapshot() {
+    std::lock_guard<std::mutex> lock(mu);
+    return job;
+  }
+  bool finished() {
+    std::lock_guard<std::mutex> lock(mu);
+    return is_final(job.state());
+  }
+  static bool is_final(v1::JobState s) {
+    return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
+  }
+};
+
+class JobManager {
+ public:
+  JobManager(JobStore& store, ServerLimits limits, int workers);
+  ~JobManager();
+
+  // Loads every stored job (running ones become INTERRUPTED, queued ones queue again) and
+  // starts the workers.
+  Status start();
+  // Stops the workers; running jobs end as INTERRUPTED (the server stopped while they ran).
+  void stop();
+
+  struct Submitted {
+    v1::Job job;
+    bool existing = false;  // the request id was seen before
+  };
+  Result<Submitted> submit(const std::string& request_id, const v1::Case& c);
+  std::shared_ptr<JobEntry> find(const std::string& id);
+  std::vector<std::shared_ptr<JobEntry>> list();
+  Result<v1::Job> cancel(const std::string& id);
+  const ServerLimits& limits() const { return limits_; }
+  JobStore& store() { return store_; }
+
+ private:
+  void worker();
+  void run(const std::shared_ptr<JobEntry>& e);
+  void finish(const std::shared_ptr<JobEntry>& e, v1::JobState state, const std::string& error);
+
+  JobStore& store_;
+  ServerLimits limits_;
+  int workers_;
+  std::mutex mu_;
+  std::condition_variable queue_cv_;
+  std::deque<std::shared_ptr<JobEntry>> queue_;
+  std::map<std::string, std::shared_ptr<JobEntry>> jobs_;  // by id
+  std::vector<std::string> order_;                         // creation order
+  std::map<std::string, std::string> by_request_;          // request id -> job id
+  std::vector<std::thread> threads_;
+  bool stopping_ = false;
+};
+
+}  // namespace sabodem::server

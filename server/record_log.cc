@@ -1,0 +1,187 @@
+#include "server/record_log.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace sabodem::server {
+namespace {
+
+std::array<std::uint32_t, 256> make_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+
+Error io_error(const std::string& what, const std::string& path) {
+  return Error{ErrorCode::kIo, what + " " + path + ": " + std::strerror(errno), ""};
+}
+
+bool read_exact(int fd, void* buf, std::size_t n, std::uint64_t off) {
+  auto* p = static_cast<char*>(buf);
+  while (n > 0) {
+    const ssize_t r = ::pread(fd, p, n, static_cast<off_t>(off));
+    if (r <= 0) return false;
+    p += r;
+    n -= static_cast<std::size_t>(r);
+    off += static_cast<std::uint64_t>(r);
+  }
+  return true;
+}
+
+}  // namespace
+
+std::uint32_t crc32(const void* data, std::size_t n) {
+  static const std::array<std::uint32_t, 256> table = make_table();
+  std::uint32_t c = 0xFFFFFFFFu;
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
+  return c ^ 0xFFFFFFFFu;
+}
+
+RecordLog::~RecordLog() {
+  close();
+}
+
+void RecordLog::close() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+Status RecordLog::open(const std::string& path, bool writable) {
+  std::lock_guard<std::mutex> lock(mu_);
+  path_ = path;
+  fd_ = ::open(path.c_str(), writable ? (O_RDWR | O_CREAT | O_CLOEXEC) : (O_RDONLY | O_CLOEXEC),
+               0644);
+  if (fd_ < 0) {
+    if (!writable && errno == ENOENT) return {};  // nothing stored yet: an empty log
+    return io_error("cannot open", path);
+  }
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) return io_error("cannot stat", path);
+  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  offsets_.clear();
+  std::uint64_t off = 0;
+  std::string buf;
+  while (off + 8 <= file_size) {
+    std::uint32_t head[2];
+    if (!read_exact(fd_, head, 8, off)) break;
+    const std::uint64_t len = head[0];
+    if (off + 8 + len > file_size || len > (1u << 30)) break;  // torn or garbage
+    buf.resize(len);
+    if (len > 0 && !read_exact(fd_, buf.data(), len, off + 8)) break;
+    if (crc32(buf.data(), len) != head[1]) break;
+    offsets_.push_back(off);
+    off += 8 + len;
+  }
+  end_ = off;
+  if (writable && end_ < file_size) {
+    // a torn record from a crash mid-write: never acknowledged, drop it
+    if (::ftruncate(fd_, static_cast<off_t>(end_)) != 0) return io_error("cannot truncate", path);
+  }
+  return {};
+}
+
+Status RecordLog::append(const std::string& payload) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ < 0) return Error{ErrorCode::kIo, "log not open: " + path_, ""};
+  std::string rec(8 + payload.size(), '\0');
+  const std::uint32_t head[2] = {static_cast<std::uint32_t>(payload.size()),
+                                 crc32(payload.data(), payload.size())};
+  std::memcpy(rec.data(), head, 8);
+  std::memcpy(rec.data() + 8, payload.data(), payload.size());
+  std::size_t done = 0;
+  while (done < rec.size()) {
+    const ssize_t w =
+        ::pwrite(fd_, rec.data() + done, rec.size() - done, static_cast<off_t>(end_ + done));
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return io_error("cannot write", path_);
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  offsets_.push_back(end_);
+  end_ += rec.size();
+  return {};
+}
+
+Status RecordLog::sync() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ >= 0 && ::fdatasync(fd_) != 0) return io_error("cannot sync", path_);
+  return {};
+}
+
+std::size_t RecordLog::size() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return offsets_.size();
+}
+
+std::uint64_t RecordLog::bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return end_;
+}
+
+Result<std::vector<std::string>> RecordLog::read(std::size_t from, std::size_t max) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<std::string> out;
+  for (std::size_t i = from; i < offsets_.size() && out.size() < max; ++i) {
+    const std::uint64_t off = offsets_[i];
+    const std::uint64_t next = i + 1 < offsets_.size() ? offsets_[i + 1] : end_;
+    std::string rec(next - off, '\0');
+    if (!read_exact(fd_, rec.data(), rec.size(), off))
+      return Error{ErrorCode::kIo, "cannot read " + path_, ""};
+    out.push_back(rec.substr(8));
+  }
+  return out;
+}
+
+Status write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return io_error("cannot create", tmp);
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      return io_error("cannot write", tmp);
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    return io_error("cannot sync", tmp);
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return io_error("cannot rename", tmp);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return {};
+}
+
+Result<std::string> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{ErrorCode::kIo, "cannot open " + path, ""};
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace sabodem::server

@@ -1,0 +1,58 @@
+// sabodem-server: the simulation service.
+//   sabodem-server --listen 127.0.0.1:50051 --data-dir /var/lib/sabodem --workers 1
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <thread>
+
+#include "server/server_runtime.h"
+
+namespace {
+std::atomic<int> g_signal{0};
+void on_signal(int s) {
+  g_signal = s;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  sabodem::server::ServerConfig c;
+  double max_wall_h = c.limits.max_wall_s / 3600.0;
+  CLI::App app{"sabodem-server: DEM simulations of debris flow loads on steel open Sabo dams"};
+  app.add_option("--listen", c.listen,
+                 "HOST:PORT to listen on (loopback unless TLS+token or --insecure)")
+      ->capture_default_str();
+  app.add_option("--data-dir", c.data_dir, "where jobs are stored")->capture_default_str();
+  app.add_option("--workers", c.workers, "jobs run at once")->capture_default_str();
+  app.add_option("--max-queue", c.limits.max_queue, "queued jobs before RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--max-elements", c.limits.max_elements, "elements per case")
+      ->capture_default_str();
+  app.add_option("--max-steps", c.limits.max_steps, "time steps per job")->capture_default_str();
+  app.add_option("--max-wall-hours", max_wall_h, "wall time per job")->capture_default_str();
+  app.add_option("--max-output-bytes", c.limits.max_output_bytes, "stored bytes per job")
+      ->capture_default_str();
+  app.add_option("--tls-cert", c.tls_cert_file, "PEM certificate (with --tls-key)");
+  app.add_option("--tls-key", c.tls_key_file, "PEM private key");
+  app.add_option("--token-file", c.token_file, "file holding the bearer token clients must send");
+  app.add_flag("--insecure", c.insecure, "allow a non-loopback address without TLS and a token");
+  CLI11_PARSE(app, argc, argv);
+  c.limits.max_wall_s = max_wall_h * 3600.0;
+
+  // logs on stderr, structured enough to grep: time, level, message
+  spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem-server"));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
+  sabodem::server::ServerRuntime rt;
+
+  if (auto st = rt.start(c); !st) {
+    spdlog::error("{}", st.error().to_string());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  while (g_signal == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  spdlog::info("signal {}: shutting down (running jobs end as INTERRUPTED)", g_signal.load());
+  rt.shutdown();
+  return 0;
+}

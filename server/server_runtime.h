@@ -1,0 +1,49 @@
+// Starting and stopping a server: the standalone sabodem-server and the in-process server the
+// CLI uses when no --server is given (same service, same store, an in-process channel instead of
+// a socket).
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+
+#include "engine/core/result.h"
+#include "server/job_manager.h"
+#include "server/job_store.h"
+#include "server/simulation_service.h"
+
+namespace sabodem::server {
+
+struct ServerConfig {
+  std::string listen = "127.0.0.1:50051";  // empty: no socket (in-process only)
+  std::string data_dir = "./sabodem-data";
+  int workers = 1;
+  ServerLimits limits;
+  std::string tls_cert_file, tls_key_file;  // both: TLS
+  std::string token_file;                   // a bearer token clients must send
+  bool insecure = false;                    // allow a non-loopback address without TLS and token
+};
+
+// Checks the listening rules: without TLS and a token, only loopback unless insecure.
+Status check_listen(const ServerConfig& c);
+
+class ServerRuntime {
+ public:
+  Status start(const ServerConfig& config);
+  int port() const { return port_; }
+  std::shared_ptr<grpc::Channel> in_process_channel();
+  void wait();      // until shutdown()
+  void shutdown();  // stops streams, the gRPC server and the workers (running jobs: interrupted)
+  ~ServerRuntime();
+
+ private:
+  std::unique_ptr<JobStore> store_;
+  std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<SimulationService> service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool down_ = false;
+};
+
+}  // namespace sabodem::server

@@ -1,0 +1,366 @@
+#include "server/simulation_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "engine/scene/case_builder.h"
+#include "server/case_mapping.h"
+#include "server/record_log.h"
+
+namespace sabodem::server {
+namespace {
+
+constexpr auto kPoll = std::chrono::milliseconds(500);
+
+bool valid_id(const std::string& id) {
+  if (id.empty() || id.size() > 128) return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
+  return true;
+}
+
+}  // namespace
+
+SimulationService::SimulationService(JobManager& jobs, ServiceOptions options)
+    : jobs_(jobs), options_(std::move(options)) {}
+
+grpc::Status SimulationService::authorize(grpc::ServerContext* ctx) const {
+  if (options_.bearer_token.empty()) return grpc::Status::OK;
+  const auto& md = ctx->client_metadata();
+  auto it = md.find("authorization");
+  const std::string want = "Bearer " + options_.bearer_token;
+  if (it == md.end() || std::string(it->second.data(), it->second.size()) != want)
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "missing or wrong bearer token (send 'authorization: Bearer <token>')"};
+  return grpc::Status::OK;
+}
+
+std::shared_ptr<JobEntry> SimulationService::job_or(const std::string& id, grpc::Status* st) {
+  if (!valid_id(id)) {
+    *st = {grpc::StatusCode::INVALID_ARGUMENT, "id: not a job id: '" + id.substr(0, 64) + "'"};
+    return nullptr;
+  }
+  auto e = jobs_.find(id);
+  if (!e) *st = {grpc::StatusCode::NOT_FOUND, "no job " + id};
+  return e;
+}
+
+grpc::Status SimulationService::ValidateCase(grpc::ServerContext* ctx,
+                                             const v1::ValidateCaseRequest* req,
+                                             v1::ValidateCaseResponse* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  auto c = case_from_spec(req->spec());
+  if (!c) {
+    resp->set_valid(false);
+    v1::FieldViolation* v = resp->add_violations();
+    v->set_field(c.error().field);
+    v->set_description(c.error().message);
+    return grpc::Status::OK;  // a dry run reports problems; it does not fail
+  }
+  CaseSettings settings;
+  std::vector<Violation> violations = validate(*c, &settings);
+  if (violations.empty()) {
+    settings.max_elements = jobs_.limits().max_elements;
+    for (const Error& e : validate_case(settings)) violations.push_back({e.field, e.message});
+  }
+  if (violations.empty()) {
+    auto scene = build_case(settings);  // the time step and its margin need the built scene
+    if (!scene) {
+      violations.push_back({scene.error().field, scene.error().message});
+    } else {
+      const World& w = *scene->world;
+      v1::RunEstimate* est = resp->mutable_estimate();
+      const int members = c->ensemble().has_members() ? c->ensemble().members() : 1;
+      est->set_boulders(static_cast<std::int64_t>(scene->info.boulders));
+      est->set_structure_elements(static_cast<std::int64_t>(scene->info.structure_cylinders +
+                                                            scene->info.structure_spheres));
+      est->set_connect_springs(static_cast<std::int64_t>(scene->info.connect_springs));
+      est->set_time_step_s(w.dt());
+      est->set_critical_step_s(w.time_step().critical_s);
+      est->set_limited_by(w.time_step().limited_by);
+      est->set_margin(w.time_step().margin);
+      est->set_steps(std::llround(settings.output.end_time_s / w.dt()) * members);
+      est->set_samples(
+          std::llround(settings.output.end_time_s / settings.output.sample_interval_s + 1) *
+          members);
+      est->set_memory_bytes(static_cast<std::int64_t>(scene->info.memory_estimate_bytes));
+      est->set_design_load_n(scene->info.design.sediment_load_n);
+      est->set_fluid_force_n(scene->info.design.fluid_force_n);
+      est->set_design_convention(scene->info.design.convention);
+      est->set_ensemble_members(members);
+      if (est->steps() > jobs_.limits().max_steps)
+        violations.push_back({"output.end_time_s", "needs " + std::to_string(est->steps()) +
+                                                       " steps; this server runs at most " +
+                                                       std::to_string(jobs_.limits().max_steps)});
+    }
+  }
+  for (const Violation& x : violations) {
+    v1::FieldViolation* v = resp->add_violations();
+    v->set_field(x.field);
+    v->set_description(x.description);
+  }
+  resp->set_valid(violations.empty());
+  *resp->mutable_normalized() = to_proto(settings);
+  *resp->mutable_normalized()->mutable_ensemble() = c->ensemble();
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::SubmitCase(grpc::ServerContext* ctx,
+                                           const v1::SubmitCaseRequest* req, v1::Job* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  if (req->request_id().size() > 200)
+    return {grpc::StatusCode::INVALID_ARGUMENT, "request_id: at most 200 characters"};
+  auto c = case_from_spec(req->spec());
+  if (!c) return to_grpc_status(c.error());
+  auto sub = jobs_.submit(req->request_id(), *c);
+  if (!sub) {
+    const Error& e = sub.error();
+    if (e.code == ErrorCode::kInvalidArgument) {
+      // the manager put the whole list into the message
+      return {grpc::StatusCode::INVALID_ARGUMENT, e.message};
+    }
+    return to_grpc_status(e);
+  }
+  *resp = sub->job;
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
+                                       v1::Job* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  auto e = job_or(req->id(), &st);
+  if (!e) return st;
+  *resp = e->snapshot();
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
+                                         v1::ListJobsResponse* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  if (req->page_size() < 0 || req->page_size() > 500)
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "page_size: must be in [0, 500], got " + std::to_string(req->page_size())};
+  const int size = req->page_size() == 0 ? 50 : req->page_size();
+  std::size_t start = 0;
+  if (!req->page_token().empty()) {
+    try {
+      start = std::stoull(req->page_token());
+    } catch (...) {
+      return {grpc::StatusCode::INVALID_ARGUMENT, "page_token: not a token from ListJobs"};
+    }
+  }
+  const auto all = jobs_.list();
+  for (std::size_t i = start; i < all.size() && resp->jobs_size() < size; ++i) {
+    v1::Job j = all[i]->snapshot();
+    j.clear_members();  // listing stays small; GetJob has the details
+    *resp->add_jobs() = std::move(j);
+  }
+  if (start + static_cast<std::size_t>(resp->jobs_size()) < all.size())
+    resp->set_next_page_token(std::to_string(start + resp->jobs_size()));
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
+                                          v1::Job* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  if (!job_or(req->id(), &st)) return st;
+  auto j = jobs_.cancel(req->id());
+  if (!j) return to_grpc_status(j.error());
+  *resp = *j;
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
+                                         grpc::ServerWriter<v1::JobEvent>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  auto e = job_or(req->id(), &st);
+  if (!e) return st;
+  std::uint64_t seen = ~0ull;
+  auto last_sent = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  for (;;) {
+    v1::JobEvent ev;
+    bool final = false;
+    {
+      std::unique_lock<std::mutex> lock(e->mu);
+      // progress at most twice a second; state changes at once
+      e->changed.wait_for(lock, kPoll, [&] {
+        return e->version != seen && (JobEntry::is_final(e->job.state()) ||
+                                      std::chrono::steady_clock::now() - last_sent >= kPoll);
+      });
+      if (e->version == seen && !JobEntry::is_final(e->job.state())) {
+        if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
+        continue;
+      }
+      seen = e->version;
+      *ev.mutable_job() = e->job;
+      final = JobEntry::is_final(e->job.state());
+    }
+    ev.mutable_job()->clear_members();
+    if (!writer->Write(ev)) return grpc::Status::OK;  // the client went away
+    last_sent = std::chrono::steady_clock::now();
+    if (final || ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
+  }
+}
+
+grpc::Status SimulationService::StreamLoads(grpc::ServerContext* ctx,
+                                            const v1::StreamLoadsRequest* req,
+                                            grpc::ServerWriter<v1::LoadBatch>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  auto e = job_or(req->id(), &st);
+  if (!e) return st;
+  if (req->from_seq() < 0) return {grpc::StatusCode::INVALID_ARGUMENT, "from_seq: must be >= 0"};
+  if (req->max_batch() < 0 || req->max_batch() > options_.max_load_batch)
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "max_batch: must be in [0, " + std::to_string(options_.max_load_batch) + "]"};
+  const std::size_t batch =
+      req->max_batch() == 0 ? 200 : static_cast<std::size_t>(req->max_batch());
+  std::size_t next = static_cast<std::size_t>(req->from_seq());
+  // Memory per stream is one batch: samples are read from the store as the reader takes them.
+  for (;;) {
+    if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
+    const bool final = e->finished();  // read before the log: nothing lands after a final state
+    RecordLog& log = e->files->loads();
+    auto recs = log.read(next, batch);
+    if (!recs) return to_grpc_status(recs.error());
+    if (!recs->empty()) {
+      v1::LoadBatch out;
+      for (const std::string& r : *recs) {
+        v1::LoadSample* s = out.add_samples();
+        if (!s->ParseFromString(r)) return {grpc::StatusCode::DATA_LOSS, "corrupt load record"};
+        if (!req->with_members()) s->clear_members();
+      }
+      next += recs->size();
+      const bool done = final && next >= log.size();
+      out.set_end_of_stream(done);
+      out.set_state(e->snapshot().state());
+      if (!writer->Write(out)) return grpc::Status::OK;
+      if (done) return grpc::Status::OK;
+      continue;
+    }
+    if (final || req->no_follow()) {
+      v1::LoadBatch out;
+      out.set_end_of_stream(final);
+      out.set_state(e->snapshot().state());
+      writer->Write(out);
+      return grpc::Status::OK;
+    }
+    std::unique_lock<std::mutex> lock(e->mu);
+    e->changed.wait_for(lock, kPoll);
+  }
+}
+
+grpc::Status SimulationService::StreamSnapshots(grpc::ServerContext* ctx,
+                                                const v1::StreamSnapshotsRequest* req,
+                                                grpc::ServerWriter<v1::SnapshotChunk>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  auto e = job_or(req->id(), &st);
+  if (!e) return st;
+  if (req->from_index() < 0 || req->every_nth() < 0)
+    return {grpc::StatusCode::INVALID_ARGUMENT, "from_index and every_nth: must be >= 0"};
+  const std::size_t every = req->every_nth() == 0 ? 1 : static_cast<std::size_t>(req->every_nth());
+  std::size_t next = static_cast<std::size_t>(req->from_index());
+  for (;;) {
+    if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
+    const bool final = e->finished();
+    RecordLog& log = e->files->snapshots();
+    const std::size_t stored = log.size();
+    if (next < stored) {
+      // a slow reader skips ahead to the newest snapshot on the decimation grid (snapshots may
+      // be dropped for it; loads never are)
+      if (!final && stored - next > 4 * every) next = next + ((stored - 1 - next) / every) * every;
+      auto rec = log.read(next, 1);
+      if (!rec || rec->empty()) return {grpc::StatusCode::DATA_LOSS, "cannot read snapshot"};
+      v1::SnapshotChunk full;
+      if (!full.ParseFromString(rec->front()))
+        return {grpc::StatusCode::DATA_LOSS, "corrupt snapshot record"};
+      // chunks well under the message limit: ~40 bytes per element
+      const int n = full.ids_size();
+      const int per = std::max<int>(1, static_cast<int>(options_.max_snapshot_chunk_bytes / 48));
+      const int chunks = std::max(1, (n + per - 1) / per);
+      for (int k = 0; k < chunks; ++k) {
+        v1::SnapshotChunk c;
+        c.set_index(full.index());
+        c.set_t_s(full.t_s());
+        c.set_chunk(k);
+        c.set_chunks(chunks);
+        for (int i = k * per; i < std::min(n, (k + 1) * per); ++i) {
+          c.add_ids(full.ids(i));
+          c.add_kinds(full.kinds(i));
+          c.add_shapes(full.shapes(i));
+          for (int d = 0; d < 3; ++d) {
+            c.add_positions(full.positions(3 * i + d));
+            c.add_velocities(full.velocities(3 * i + d));
+            c.add_axes(full.axes(3 * i + d));
+          }
+          c.add_radii(full.radii(i));
+          c.add_half_lengths(full.half_lengths(i));
+        }
+        if (!writer->Write(c)) return grpc::Status::OK;
+      }
+      next += every;
+      continue;
+    }
+    if (final || req->no_follow()) {
+      v1::SnapshotChunk end;
+      end.set_end_of_stream(true);
+      end.set_index(static_cast<std::int64_t>(next));
+      writer->Write(end);
+      return grpc::Status::OK;
+    }
+    std::unique_lock<std::mutex> lock(e->mu);
+    e->changed.wait_for(lock, kPoll);
+  }
+}
+
+grpc::Status SimulationService::DownloadResult(grpc::ServerContext* ctx,
+                                               const v1::DownloadResultRequest* req,
+                                               grpc::ServerWriter<v1::FileChunk>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  auto e = job_or(req->id(), &st);
+  if (!e) return st;
+  const v1::Job job = e->snapshot();
+  if (job.state() != v1::SUCCEEDED)
+    return {grpc::StatusCode::FAILED_PRECONDITION, "job " + job.id() + " is " +
+                                                       v1::JobState_Name(job.state()) +
+                                                       ": results exist once it has succeeded"};
+  std::vector<std::string> files;
+  for (const std::string& f : job.result_files())
+    if (req->file().empty() || f == req->file()) files.push_back(f);
+  if (files.empty())
+    return {grpc::StatusCode::NOT_FOUND,
+            "file: '" + req->file() + "' is not a result of " + job.id()};
+  const std::string dir = e->files->results_dir();
+  std::string buf(256 * 1024, '\0');
+  for (const std::string& f : files) {
+    std::ifstream in(dir + "/" + f, std::ios::binary);
+    if (!in) return {grpc::StatusCode::DATA_LOSS, "result file missing: " + f};
+    in.seekg(0, std::ios::end);
+    const std::int64_t size = in.tellg();
+    in.seekg(0);
+    std::int64_t off = 0;
+    do {
+      in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+      const std::streamsize got = in.gcount();
+      v1::FileChunk c;
+      c.set_file(f);
+      c.set_offset(off);
+      c.set_size(size);
+      c.set_data(buf.data(), static_cast<std::size_t>(got));
+      off += got;
+      c.set_last(off >= size);
+      if (!writer->Write(c)) return grpc::Status::OK;
+      if (ctx->IsCancelled()) return grpc::Status::OK;
+    } while (off < size);
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace sabodem::server

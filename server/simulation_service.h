@@ -1,0 +1,52 @@
+// The gRPC handlers of sabodem.v1.Simulation. Thin: they validate, enqueue, read the job store
+// and wait on a job's condition variable; no simulation step ever runs on an RPC thread. A slow
+// or vanished reader only holds its own handler thread: the engine writes to the store and
+// notifies, it never waits for a stream.
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "sabodem/v1/service.grpc.pb.h"
+#include "server/job_manager.h"
+
+namespace sabodem::server {
+
+struct ServiceOptions {
+  std::string bearer_token;                         // empty: no authentication
+  std::size_t max_snapshot_chunk_bytes = 1u << 20;  // well under the 4 MiB message limit
+  int max_load_batch = 1000;
+};
+
+class SimulationService final : public v1::Simulation::Service {
+ public:
+  SimulationService(JobManager& jobs, ServiceOptions options);
+  // Ends every open stream (server shutdown).
+  void shutdown() { shutting_down_ = true; }
+
+  grpc::Status ValidateCase(grpc::ServerContext*, const v1::ValidateCaseRequest*,
+                            v1::ValidateCaseResponse*) override;
+  grpc::Status SubmitCase(grpc::ServerContext*, const v1::SubmitCaseRequest*, v1::Job*) override;
+  grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest*, v1::Job*) override;
+  grpc::Status ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
+                        v1::ListJobsResponse*) override;
+  grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest*, v1::Job*) override;
+  grpc::Status WatchJob(grpc::ServerContext*, const v1::WatchJobRequest*,
+                        grpc::ServerWriter<v1::JobEvent>*) override;
+  grpc::Status StreamLoads(grpc::ServerContext*, const v1::StreamLoadsRequest*,
+                           grpc::ServerWriter<v1::LoadBatch>*) override;
+  grpc::Status StreamSnapshots(grpc::ServerContext*, const v1::StreamSnapshotsRequest*,
+                               grpc::ServerWriter<v1::SnapshotChunk>*) override;
+  grpc::Status DownloadResult(grpc::ServerContext*, const v1::DownloadResultRequest*,
+                              grpc::ServerWriter<v1::FileChunk>*) override;
+
+ private:
+  grpc::Status authorize(grpc::ServerContext* ctx) const;
+  std::shared_ptr<JobEntry> job_or(const std::string& id, grpc::Status* st);
+
+  JobManager& jobs_;
+  ServiceOptions options_;
+  std::atomic<bool> shutting_down_{false};
+};
+
+}  // namespace sabodem::server

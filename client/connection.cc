@@ -63,6 +63,8 @@ bool Connection::open(std::string* error) {
     }
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(16 << 20);
+    // after a server restart, reconnect instead of reusing a pooled dead connection
+    args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
     channel_ = grpc::CreateCustomChannel(options_.server, creds, args);
     where_ = options_.server;
     if (!channel_->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(5))) {

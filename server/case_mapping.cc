@@ -44,14 +44,6 @@ void contact_to(const ContactParams& p, v1::ContactLaw* m) {
   m->set_rolling_damping_ratio(p.rolling_damping_ratio);
 }
 
-// The paper's contact law (Table 1) with the tangential dashpot at the same ratio as the normal
-// one, as in the DEM family the paper belongs to.
-ContactParams paper_contact() {
-  ContactParams p;
-  p.tangential_damping_ratio = 0.8;
-  return p;
-}
-
 }  // namespace
 
 Result<v1::Case> parse_case_json(const std::string& text) {
@@ -82,7 +74,6 @@ Result<v1::Case> case_from_spec(const v1::CaseSpec& spec) {
 
 CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) {
   CaseSettings s = paper_flume_case();
-  s.contact.boulder_boulder = s.contact.boulder_wall = s.contact.boulder_dam = paper_contact();
   if (c.has_name()) s.name = c.name();
   if (c.has_seed()) s.seed = c.seed();
   TAKE(c, gravity_mps2, s.gravity_mps2);
@@ -153,6 +144,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(w, update_interval_s, fl.update_interval_s);
   TAKE(w, advancing_front, fl.advancing_front);
   TAKE(w, drag_on_structure, fl.drag_on_structure);
+  TAKE(w, deposit_drag_factor, fl.deposit_drag_factor);
 
   const v1::Contact& ct = c.contact();
   for (ContactParams* p :
@@ -255,6 +247,8 @@ v1::Case to_proto(const CaseSettings& s) {
   w->set_update_interval_s(fl.update_interval_s);
   w->set_advancing_front(fl.advancing_front);
   w->set_drag_on_structure(fl.drag_on_structure);
+  w->set_deposit_drag_factor(fl.deposit_drag_factor);
+
   contact_to(s.contact.boulder_boulder, c.mutable_contact()->mutable_boulder_boulder());
   contact_to(s.contact.boulder_wall, c.mutable_contact()->mutable_boulder_wall());
   contact_to(s.contact.boulder_dam, c.mutable_contact()->mutable_boulder_dam());

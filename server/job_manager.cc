@@ -288,7 +288,8 @@ Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, 
   CaseSettings settings;
   std::vector<Violation> v = validate(c, &settings);
   if (!v.empty()) {
-    return Error::invalid(v.front().field, invalid_argument(v).error_message());
+    // every problem, each with its field path, in one message
+    return Error{ErrorCode::kInvalidArgument, invalid_argument(v).error_message(), ""};
   }
   settings.max_elements = limits_.max_elements;
   const int members = c.ensemble().has_members() ? c.ensemble().members() : 1;

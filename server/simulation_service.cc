@@ -115,14 +115,7 @@ grpc::Status SimulationService::SubmitCase(grpc::ServerContext* ctx,
   auto c = case_from_spec(req->spec());
   if (!c) return to_grpc_status(c.error());
   auto sub = jobs_.submit(req->request_id(), *c);
-  if (!sub) {
-    const Error& e = sub.error();
-    if (e.code == ErrorCode::kInvalidArgument) {
-      // the manager put the whole list into the message
-      return {grpc::StatusCode::INVALID_ARGUMENT, e.message};
-    }
-    return to_grpc_status(e);
-  }
+  if (!sub) return to_grpc_status(sub.error());
   *resp = sub->job;
   return grpc::Status::OK;
 }

@@ -35,3 +35,16 @@ add_executable(bench_engine bench/bench_engine.cc bench/chute_scene.cc)
 target_link_libraries(bench_engine PRIVATE sabodem_engine)
 target_include_directories(bench_engine PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})
+
+if(SABODEM_BUILD_SERVER)
+  sabodem_test(server_unit unit
+    SOURCES unit/server_unit_test.cc
+    LIBS sabodem_server_lib)
+  target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  sabodem_test(service_tests service
+    SOURCES service/service_test.cc
+    LIBS sabodem_proto gRPC::grpc++)
+  target_compile_definitions(service_tests PRIVATE
+    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
+  add_dependencies(service_tests sabodem-server)
+endif()

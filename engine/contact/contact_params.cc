@@ -47,7 +47,19 @@ Status ContactParams::validate(const std::string& prefix) const {
   return {};
 }
 
+ContactParams paper_contact_law() {
+  ContactParams p;
+  p.normal_stiffness = 1.0e6;
+  p.tangential_stiffness = 3.5e5;
+  p.normal_damping_ratio = 0.8;
+  p.tangential_damping_ratio = 0.8;
+  p.friction = 0.466;
+  p.cohesion = 0.0;
+  return p;
+}
+
 ContactLawTable::ContactLawTable(int material_count, const ContactParams& all)
+
     : n_(material_count), table_(static_cast<std::size_t>(material_count * material_count), all) {}
 
 void ContactLawTable::set(int a, int b, const ContactParams& p) {

@@ -33,6 +33,10 @@ struct ContactParams {
   Status validate(const std::string& prefix) const;
 };
 
+// The reference paper's Table 1 law: K_n 1e6 N/m, K_s 3.5e5 N/m, h 0.8 (normal and tangential
+// dashpots alike, as in the DEM family the paper belongs to), tan(phi) 0.466, C = 0.
+ContactParams paper_contact_law();
+
 class ContactLawTable {
  public:
   explicit ContactLawTable(int material_count = 1, const ContactParams& all = {});

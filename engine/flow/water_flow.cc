@@ -42,6 +42,9 @@ Status FlowSettings::validate() const {
        "must be >= 0", capture_speed_mps},
       {update_interval_s > 0.0 && update_interval_s <= 10.0, "flow.update_interval_s",
        "must be in (0, 10]", update_interval_s},
+      {deposit_drag_factor >= 0.0 && deposit_drag_factor <= 1.0, "flow.deposit_drag_factor",
+       "must be in [0, 1]", deposit_drag_factor},
+
   };
   for (const auto& r : rules)
     if (Status st = check(r.ok, r.field, r.rule, r.got); !st) return st;
@@ -164,6 +167,10 @@ void WaterFlow::apply(BodyStore& b, double t, double) {
   const double front = state_.front_x_m;
   const double hc = critical_depth();
   const Vec3 up = -g_.down;
+  const double trap_start = g_.dam_face_x_m - s_.trapping_length_m;
+  const double trap_end = g_.dam_face_x_m + g_.dam_depth_m;
+  state_.drag_approach_n = state_.drag_trapping_n = state_.drag_captured_n = 0.0;
+  state_.drag_structure_n = state_.buoyancy_n = 0.0;
   for (std::size_t i = 0; i < b.size(); ++i) {
     if (b.inv_mass[i] == 0.0) continue;
     const bool boulder = b.kind[i] == BodyKind::kBoulder;
@@ -197,8 +204,25 @@ void WaterFlow::apply(BodyStore& b, double t, double) {
     if (boulder && s_.turbulence && h <= hc && b.id[i] < uz_factor_.size())
       u.z() = uz_factor_[b.id[i]] * ud;
     const Vec3 rel = u - b.velocity[i];
-    b.force[i] += half_rho_cd * area * rel.norm() * rel;
-    if (s_.buoyancy) b.force[i] += rho * volume * g_.gravity * up;
+    // a captured boulder (the same test as Eq. 12's) is shielded by the deposit around it
+    const bool in_trap = g_.has_dam && x.x() >= trap_start && x.x() <= trap_end;
+    const bool captured = boulder && in_trap && b.velocity[i].x() <= s_.capture_speed_mps;
+    const double factor = captured ? s_.deposit_drag_factor : 1.0;
+    const Vec3 drag = factor * half_rho_cd * area * rel.norm() * rel;
+    b.force[i] += drag;
+    if (s_.buoyancy) {
+      b.force[i] += rho * volume * g_.gravity * up;
+      if (boulder) state_.buoyancy_n += rho * volume * g_.gravity;
+    }
+    if (!boulder) {
+      state_.drag_structure_n += drag.x();
+    } else if (captured) {
+      state_.drag_captured_n += drag.x();
+    } else if (in_trap) {
+      state_.drag_trapping_n += drag.x();
+    } else {
+      state_.drag_approach_n += drag.x();
+    }
   }
 }
 

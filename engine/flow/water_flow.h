@@ -44,6 +44,11 @@ struct FlowSettings {
   double update_interval_s = 0.05;  // h', h_s and U_z are resampled this often
   bool advancing_front = true;
   bool drag_on_structure = true;  // the water's own load on the dam's members
+  // Calibration (1 = the paper's model): drag on captured boulders, those Eq. 12 counts, is
+  // multiplied by this. The paper's flow ignores the boulders' effect on the water, so a boulder
+  // buried in the deposit feels the same water as one on its surface; in a packed deposit the
+  // water seeps through the pores and most boulders are shielded (docs/validation.md).
+  double deposit_drag_factor = 1.0;
 
   Status validate() const;
 };
@@ -72,6 +77,12 @@ struct FlowState {
   double alpha = 0.0, beta = 0.0;    // Eqs. 15-16 at the dam
   double front_x_m = 0.0;
   std::size_t captured = 0;
+  // where the water pushes, along the bed, at the last step [N] (diagnostics)
+  double drag_approach_n = 0.0;   // boulders upstream of the trapping domain
+  double drag_trapping_n = 0.0;   // boulders in the trapping domain, not captured
+  double drag_captured_n = 0.0;   // captured boulders (after deposit_drag_factor)
+  double drag_structure_n = 0.0;  // the dam's members
+  double buoyancy_n = 0.0;        // on boulders, magnitude
 };
 
 class WaterFlow : public BodyForceField {

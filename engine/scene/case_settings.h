@@ -35,9 +35,9 @@ struct BoulderSettings {
 
 // Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
 struct ContactSettings {
-  ContactParams boulder_boulder;
-  ContactParams boulder_wall;
-  ContactParams boulder_dam;
+  ContactParams boulder_boulder = paper_contact_law();
+  ContactParams boulder_wall = paper_contact_law();
+  ContactParams boulder_dam = paper_contact_law();
 };
 
 struct NumericsSettings {

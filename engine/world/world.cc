@@ -237,6 +237,11 @@ Status World::run(const RunOptions& o, Observer* obs) {
       }
     }
   }
+  // a run always ends with a sample, whatever the interval
+  if (status.ok() && obs && sample_every > 0 && steps_ % sample_every != 0) {
+    StageProfile::Scope scope(profile_, Stage::kObserve);
+    obs->on_sample(sample());
+  }
   if (obs) obs->on_finish(status);
   return status;
 }

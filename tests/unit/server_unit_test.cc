@@ -1,0 +1,122 @@
+// Server pieces: the record log survives a torn tail and refuses corrupt records; the case
+// mapping gives defaults for absent fields, keeps present zeros, and round-trips; the shipped
+// case files are valid.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "engine/scene/case_builder.h"
+#include "server/case_mapping.h"
+#include "server/record_log.h"
+#include "tests/support/server_process.h"
+
+namespace sabodem::testing {
+namespace {
+
+using server::RecordLog;
+
+TEST(RecordLog, TornTailIsDroppedAndEverythingBeforeSurvives) {
+  const std::string dir = temp_dir("log");
+  const std::string path = dir + "/a.log";
+  {
+    RecordLog log;
+    ASSERT_TRUE(log.open(path, true).ok());
+    for (int i = 0; i < 100; ++i) ASSERT_TRUE(log.append("record " + std::to_string(i)).ok());
+  }
+  // a crash mid-write: half a header and some bytes at the end
+  {
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f.write("\x20\x00\x00\x00\x12\x34", 6);
+  }
+  RecordLog log;
+  ASSERT_TRUE(log.open(path, true).ok());
+  ASSERT_EQ(log.size(), 100u);
+  auto recs = log.read(98, 10);
+  ASSERT_TRUE(recs.ok());
+  ASSERT_EQ(recs->size(), 2u);
+  EXPECT_EQ((*recs)[1], "record 99");
+  // appending continues after the last whole record
+  ASSERT_TRUE(log.append("record 100").ok());
+  RecordLog again;
+  ASSERT_TRUE(again.open(path, false).ok());
+  EXPECT_EQ(again.size(), 101u);
+}
+
+TEST(RecordLog, CorruptRecordEndsTheReadableLog) {
+  const std::string dir = temp_dir("log");
+  const std::string path = dir + "/b.log";
+  {
+    RecordLog log;
+    ASSERT_TRUE(log.open(path, true).ok());
+    for (int i = 0; i < 10; ++i) ASSERT_TRUE(log.append(std::string(50, 'a' + i)).ok());
+  }
+  {  // flip a payload byte of record 5 (each record: 8 header + 50 payload bytes)
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(5 * 58 + 8 + 10);
+    f.put('#');
+  }
+  RecordLog log;
+  ASSERT_TRUE(log.open(path, false).ok());
+  EXPECT_EQ(log.size(), 5u);  // never a record that fails its checksum
+}
+
+TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {
+  auto c = server::parse_case_json(
+      R"({"contact": {"all": {"friction": 0}}, "flume": {"slope_deg": 0}, "dam": {}})");
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  std::vector<server::Violation> v;
+  const CaseSettings s = server::to_settings(*c, &v);
+  EXPECT_TRUE(v.empty());
+  EXPECT_EQ(s.contact.boulder_boulder.friction, 0.0);  // a present 0 is a 0
+  EXPECT_EQ(s.flume.slope_deg, 0.0);
+  EXPECT_EQ(s.flume.length_m, 4.35);  // absent: the paper's value
+  EXPECT_TRUE(s.has_dam);
+  EXPECT_EQ(s.dam.height_m, 0.26);
+  auto nodam = server::parse_case_json("{}");
+  ASSERT_TRUE(nodam.ok());
+  EXPECT_FALSE(server::to_settings(*nodam, nullptr).has_dam);
+}
+
+TEST(CaseMapping, NormalizedCaseRoundTrips) {
+  CaseSettings s = paper_flume_case();
+  s.flow.deposit_drag_factor = 0.3;
+  s.dam.beam_levels = {0.3, 0.6, 1.0};
+  s.numerics.rotation = RotationMethod::kPostureMatrix;
+  const v1::Case p = server::to_proto(s);
+  auto parsed = server::parse_case_json(server::case_to_json(p));
+  ASSERT_TRUE(parsed.ok());
+  const CaseSettings back = server::to_settings(*parsed, nullptr);
+  EXPECT_EQ(back.flow.deposit_drag_factor, 0.3);
+  EXPECT_EQ(back.dam.beam_levels, s.dam.beam_levels);
+  EXPECT_EQ(back.numerics.rotation, RotationMethod::kPostureMatrix);
+  EXPECT_EQ(server::case_to_json(server::to_proto(back)), server::case_to_json(p));
+}
+
+TEST(CaseMapping, ShippedCasesAreValid) {
+  for (const char* name : {"flume-1-40.json", "demo-dam.json"}) {
+    std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/" + name);
+    ASSERT_TRUE(in) << name;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    auto c = server::parse_case_json(ss.str());
+    ASSERT_TRUE(c.ok()) << name << ": " << c.error().to_string();
+    const auto v = server::validate(*c, nullptr);
+    EXPECT_TRUE(v.empty()) << name << ": "
+                           << (v.empty() ? "" : v[0].field + ": " + v[0].description);
+  }
+}
+
+TEST(CaseMapping, ErrorsConvertToGrpcStatusOnce) {
+  EXPECT_EQ(server::to_grpc_status(Error::invalid("flow.depth_m", "must be > 0")).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(server::to_grpc_status(Error{ErrorCode::kLimitExceeded, "x", ""}).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const grpc::Status st = server::invalid_argument({{"a.b", "must be > 0"}, {"c", "bad"}});
+  EXPECT_NE(st.error_message().find("a.b: must be > 0"), std::string::npos);
+  EXPECT_NE(st.error_message().find("2 problems"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sabodem::testing

@@ -6,6 +6,7 @@ add_library(sabodem_engine
   world/plane.cc
   world/structure.cc
   world/world.cc
+  world/step_team.cc
   broad_phase/neighbour_grid.cc
   narrow_phase/joint_table.cc
   contact/contact_params.cc

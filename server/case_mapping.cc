@@ -164,6 +164,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(n, max_overlap_fraction, nu.max_overlap_fraction);
   TAKE(n, allow_above_critical, nu.allow_above_critical);
   TAKE(n, boulder_orientation, nu.boulder_orientation);
+  TAKE(n, threads, nu.threads);
 
   const v1::Output& o = c.output();
   TAKE(o, end_time_s, s.output.end_time_s);
@@ -263,6 +264,8 @@ v1::Case to_proto(const CaseSettings& s) {
   n->set_max_overlap_fraction(nu.max_overlap_fraction);
   n->set_allow_above_critical(nu.allow_above_critical);
   n->set_boulder_orientation(nu.boulder_orientation);
+  n->set_threads(nu.threads);
+
   v1::Output* o = c.mutable_output();
   o->set_end_time_s(s.output.end_time_s);
   o->set_sample_interval_s(s.output.sample_interval_s);

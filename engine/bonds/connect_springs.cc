@@ -47,11 +47,6 @@ double series(double inv_a, double inv_b) {
   const double s = inv_a + inv_b;
   return s > 0.0 ? 1.0 / s : 0.0;
 }
-// Rotation vector of a (nearly) orthonormal matrix. The posture-matrix method lets frames drift
-// slightly from orthonormal; the quaternion built from the matrix absorbs that drift smoothly.
-Vec3 log_rotation(const Mat3& r) {
-  return rotation_vector_from_quat(Quat(r).normalized());
-}
 }  // namespace
 
 Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpringDesc& d) {
@@ -82,7 +77,8 @@ Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpri
   f.col(1) = any_orthogonal(f.col(0));
   f.col(2) = f.col(0).cross(f.col(1));
   frame_a.push_back(ra.transpose() * f);
-  rest_rotation.push_back(ra.transpose() * rb);
+  rest_q_.push_back((bs.orientation[d.body_a].conjugate() * bs.orientation[d.body_b]).normalized());
+  frame_q_.push_back(Quat(frame_a.back()).normalized());
   stiffness.push_back(k);
   const double m = series(bs.inv_mass[d.body_a], bs.inv_mass[d.body_b]);
   const double ia = bs.inv_mass[d.body_a] > 0.0 ? 1.0 / min_inertia(bs, d.body_a) : 0.0;
@@ -115,10 +111,15 @@ void ConnectSprings::compute(BodyStore& bs) {
     const Vec3 pa = bs.position[ia] + la;
     const Vec3 pb = bs.position[ib] + lb;
 
-    // relative rotation of b against a since creation, in a's body frame
-    const Vec3 theta_a = log_rotation(ra.transpose() * rb * rest_rotation[s].transpose());
-    const Mat3 half = quat_from_rotation_vector(0.5 * theta_a).toRotationMatrix();
-    const Mat3 f = ra * half * frame_a[s];  // mid-rotation spring frame, world
+    // relative rotation of b against a since creation, in a's body frame (quaternions: a few
+    // products instead of matrix products and a matrix-to-quaternion conversion)
+    const Quat& qa = bs.orientation[ia];
+    Quat qd = qa.conjugate() * bs.orientation[ib] * rest_q_[s].conjugate();
+    if (qd.w() < 0.0) qd.coeffs() = -qd.coeffs();  // the shorter way round
+    const Vec3 theta_a = rotation_vector_from_quat(qd);
+    // half of it, exactly: sqrt(q) = normalize(1 + q) for a unit q with w >= 0
+    const Quat half = Quat(1.0 + qd.w(), qd.x(), qd.y(), qd.z()).normalized();
+    const Mat3 f = (qa * half * frame_q_[s]).toRotationMatrix();  // mid-rotation spring frame
 
     const Vec3 u = f.transpose() * (pb - pa);
     const Vec3 theta = frame_a[s].transpose() * theta_a;  // (torsion, bend y, bend z)

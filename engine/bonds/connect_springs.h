@@ -102,9 +102,8 @@ class ConnectSprings {
 
   // ---- definition (hot) ----
   std::vector<std::uint32_t> a, b;
-  std::vector<Vec3> arm_a, arm_b;   // joint point in body a / body b frame
-  std::vector<Mat3> frame_a;        // spring frame (columns x, y, z) in body a's frame
-  std::vector<Mat3> rest_rotation;  // R_a^T R_b at creation
+  std::vector<Vec3> arm_a, arm_b;  // joint point in body a / body b frame
+  std::vector<Mat3> frame_a;       // spring frame (columns x, y, z) in body a's frame
   std::vector<SpringStiffness> stiffness;
   std::vector<SpringStiffness> damping;  // dashpot coefficients per mode, same layout
   // ---- cold ----
@@ -119,6 +118,10 @@ class ConnectSprings {
   std::vector<Vec3> local_moment;  // on body b, spring frame: (torsion, bending y, bending z)
   std::vector<Vec3> force;         // on body b, world
   std::vector<Vec3> moment;        // couple on body b, world (without the force's lever arm)
+
+ private:
+  std::vector<Quat> rest_q_;   // q_a^-1 q_b at creation
+  std::vector<Quat> frame_q_;  // frame_a as a quaternion
 };
 
 }  // namespace sabodem

@@ -59,6 +59,7 @@ Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes
   cache.sphere_sphere.clear();
   cache.sphere_cylinder.clear();
   cache.sphere_plane.clear();
+  cache.sphere_node.clear();
   if (n == 0) return {};
 
   const double skin = settings_.skin;
@@ -137,7 +138,15 @@ Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes
     const double reach = bounding_radius(b, i) + bounding_radius(b, j) + skin;
     if (d.squaredNorm() >= reach * reach) return;
     if (b.shape[i] == Shape::kSphere && b.shape[j] == Shape::kSphere) {
-      cache.sphere_sphere.push(i, j);
+      // boulder pairs apart from boulders meeting the structure's spheres: the two lists write
+      // to different bodies, which lets them run on different threads
+      if (b.kind[i] != BodyKind::kBoulder) {
+        cache.sphere_node.push(j, i);
+      } else if (b.kind[j] != BodyKind::kBoulder) {
+        cache.sphere_node.push(i, j);
+      } else {
+        cache.sphere_sphere.push(i, j);
+      }
     } else if (b.shape[i] == Shape::kSphere) {
       cache.sphere_cylinder.push(i, j);
     } else {

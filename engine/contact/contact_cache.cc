@@ -28,8 +28,8 @@ void PairList::push(std::uint32_t ia, std::uint32_t ib) {
 }
 
 void ContactCache::save_history(const BodyStore& bodies) {
-  PairList* lists[3] = {&sphere_sphere, &sphere_cylinder, &sphere_plane};
-  for (int t = 0; t < 3; ++t) {
+  PairList* lists[4] = {&sphere_sphere, &sphere_cylinder, &sphere_plane, &sphere_node};
+  for (int t = 0; t < 4; ++t) {
     auto& map = saved_[t];
     map.clear();
     const PairList& l = *lists[t];
@@ -49,8 +49,8 @@ void ContactCache::save_history(const BodyStore& bodies) {
 }
 
 void ContactCache::restore_history(const BodyStore& bodies) {
-  PairList* lists[3] = {&sphere_sphere, &sphere_cylinder, &sphere_plane};
-  for (int t = 0; t < 3; ++t) {
+  PairList* lists[4] = {&sphere_sphere, &sphere_cylinder, &sphere_plane, &sphere_node};
+  for (int t = 0; t < 4; ++t) {
     const auto& map = saved_[t];
     if (map.empty()) continue;
     PairList& l = *lists[t];
@@ -69,7 +69,7 @@ void ContactCache::restore_history(const BodyStore& bodies) {
 
 std::size_t ContactCache::touching_count() const {
   std::size_t n = 0;
-  for (const PairList* l : {&sphere_sphere, &sphere_cylinder, &sphere_plane})
+  for (const PairList* l : {&sphere_sphere, &sphere_cylinder, &sphere_plane, &sphere_node})
     for (auto t : l->touching) n += t;
   return n;
 }

@@ -27,13 +27,19 @@ struct PairList {
   void push(std::uint32_t ia, std::uint32_t ib);
 };
 
-enum class PairType : std::uint8_t { kSphereSphere = 0, kSphereCylinder = 1, kSpherePlane = 2 };
+enum class PairType : std::uint8_t {
+  kSphereSphere = 0,    // two boulders
+  kSphereCylinder = 1,  // a boulder and a cylindrical element
+  kSpherePlane = 2,     // a boulder and a plane
+  kSphereNode = 3,      // a boulder and a spherical structure element (a joint sphere)
+};
 
 class ContactCache {
  public:
-  PairList sphere_sphere;
-  PairList sphere_cylinder;
-  PairList sphere_plane;
+  PairList sphere_sphere;    // boulder - boulder
+  PairList sphere_cylinder;  // boulder - cylindrical element
+  PairList sphere_plane;     // boulder - plane
+  PairList sphere_node;      // boulder - spherical structure element
 
   // Before the lists are rebuilt (and before boulders are removed): remember the history of
   // every touching pair under its stable key.
@@ -47,7 +53,7 @@ class ContactCache {
     Vec3 shear;
     Vec3 roll;
   };
-  std::unordered_map<std::uint64_t, Saved> saved_[3];
+  std::unordered_map<std::uint64_t, Saved> saved_[4];
 };
 
 }  // namespace sabodem

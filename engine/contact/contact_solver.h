@@ -47,7 +47,16 @@ void prepare_dashpots(const BodyStore& bodies, const std::vector<Plane>& planes,
 double contact_elastic_energy(const BodyStore& bodies, const ContactCache& cache,
                               const ContactInputs& in);
 
+// The contacts stage in two parts that write to disjoint bodies, so they may run at once:
+//  - boulder contacts: boulder-boulder and boulder-plane pairs (boulders only; plane loads)
+//  - structure contacts: boulder-cylinder and boulder-joint-sphere pairs (element loads)
+ContactStats solve_boulder_contacts(BodyStore& bodies, ContactCache& cache, const ContactInputs& in,
+                                    ContactLoads& loads);
+ContactStats solve_structure_contacts(BodyStore& bodies, ContactCache& cache,
+                                      const ContactInputs& in, ContactLoads& loads);
+// Both, one after the other.
 ContactStats solve_contacts(BodyStore& bodies, ContactCache& cache, const ContactInputs& in,
                             ContactLoads& loads);
+void merge(ContactStats& into, const ContactStats& from);
 
 }  // namespace sabodem

@@ -19,12 +19,16 @@ inline double deg_to_rad(double deg) {
 
 // Unit quaternion of the rotation by vector `theta` (axis * angle), exact for any angle.
 inline Quat quat_from_rotation_vector(const Vec3& theta) {
-  const double angle = theta.norm();
-  if (angle < 1e-12) {
-    // second-order series keeps the update exact to round-off for tiny steps
-    Quat q(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z());
-    return q.normalized();
+  const double a2 = theta.squaredNorm();
+  if (a2 < 1e-6) {
+    // a step turns a body by far less than a milliradian: the series cos(a/2) = 1 - a^2/8 + ...,
+    // sin(a/2)/a = 1/2 - a^2/48 + ... is exact to round-off there (next terms ~a^4/384) and
+    // needs no trigonometry
+    const double s = 0.5 - a2 / 48.0;
+    return Quat(1.0 - a2 / 8.0 + a2 * a2 / 384.0, s * theta.x(), s * theta.y(), s * theta.z())
+        .normalized();
   }
+  const double angle = std::sqrt(a2);
   const double s = std::sin(0.5 * angle) / angle;
   return Quat(std::cos(0.5 * angle), s * theta.x(), s * theta.y(), s * theta.z());
 }
@@ -33,7 +37,13 @@ inline Quat quat_from_rotation_vector(const Vec3& theta) {
 inline Vec3 rotation_vector_from_quat(Quat q) {
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
   const Vec3 v(q.x(), q.y(), q.z());
-  const double s = v.norm();
+  const double s2 = v.squaredNorm();
+  if (s2 < 1e-8 && q.w() > 0.5) {
+    // small rotations: 2 atan2(s, w) / s = (2/w)(1 - t^2/3 + t^4/5), t = s/w, exact to round-off
+    const double t2 = s2 / (q.w() * q.w());
+    return v * (2.0 / q.w() * (1.0 - t2 / 3.0 + t2 * t2 / 5.0));
+  }
+  const double s = std::sqrt(s2);
   if (s < 1e-12) return 2.0 * v;
   const double angle = 2.0 * std::atan2(s, q.w());
   return v * (angle / s);

@@ -73,6 +73,7 @@ WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t
   state_.alpha = kAlpha0;
   state_.beta = kBeta0;
   state_.front_x_m = g_.front_start_x_m;
+  state_.trapping_start_x_m = g_.dam_face_x_m - s_.trapping_length_m;
 }
 
 double WaterFlow::critical_depth() const {
@@ -101,11 +102,12 @@ double WaterFlow::front_x(double t) const {
 
 double WaterFlow::depth_at(double x) const {
   if (!g_.has_dam) return s_.depth_m;
-  const double start = g_.dam_face_x_m - s_.trapping_length_m;
+  const double start = state_.trapping_start_x_m;
   const double hs = state_.damming_depth_m;
   if (x <= start) return s_.depth_m;
   if (x < g_.dam_face_x_m)
-    return s_.depth_m + (hs - s_.depth_m) * (x - start) / s_.trapping_length_m;
+    return s_.depth_m + (hs - s_.depth_m) * (x - start) / (g_.dam_face_x_m - start);
+
   if (x <= g_.dam_face_x_m + g_.dam_depth_m) return hs;
   return s_.depth_m;
 }
@@ -122,8 +124,24 @@ double WaterFlow::velocity_at(double x, double d) const {
 void WaterFlow::update(const BodyStore& b, double t) {
   state_.front_x_m = front_x(t);
   if (g_.has_dam) {
+    // The deposit's upstream end: going upstream from the dam in bins of 5 cm, the first bin with
+    // fewer than three slow boulders. The trapping domain covers at least trapping_length_m and
+    // reaches that far when the deposit does.
+    constexpr double kBin = 0.05;
+    constexpr int kBins = 400;
+    std::vector<int> slow(kBins, 0);
+    for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+      const double up = g_.dam_face_x_m - b.position[i].x();
+      if (up < 0.0 || b.velocity[i].x() > s_.capture_speed_mps) continue;
+      const int k = static_cast<int>(up / kBin);
+      if (k < kBins) ++slow[k];
+    }
+    int tail = 0;
+    while (tail < kBins && slow[tail] >= 3) ++tail;
+    state_.trapping_start_x_m =
+        g_.dam_face_x_m - std::max(s_.trapping_length_m, static_cast<double>(tail) * kBin);
     // Eq. 12: captured boulders' projected area over the flow section
-    const double start = g_.dam_face_x_m - s_.trapping_length_m;
+    const double start = state_.trapping_start_x_m;
     const double end = g_.dam_face_x_m + g_.dam_depth_m;
     double area = 0.0;
     std::size_t captured = 0;
@@ -156,22 +174,28 @@ void WaterFlow::update(const BodyStore& b, double t) {
   }
 }
 
-void WaterFlow::apply(BodyStore& b, double t, double) {
+void WaterFlow::begin_step(const BodyStore& b, double t, double) {
   if (!s_.enabled) return;
   if (t >= next_update_) {
     update(b, t);
     next_update_ = t + s_.update_interval_s;
   }
+  state_.drag_approach_n = state_.drag_trapping_n = state_.drag_captured_n = 0.0;
+  state_.drag_structure_n = state_.buoyancy_n = 0.0;
+}
+
+void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size_t end) {
+  if (!s_.enabled) return;
   const double rho = s_.water_density_kg_m3;
   const double half_rho_cd = 0.5 * rho * s_.drag_coefficient;
   const double front = state_.front_x_m;
   const double hc = critical_depth();
   const Vec3 up = -g_.down;
-  const double trap_start = g_.dam_face_x_m - s_.trapping_length_m;
+  const double trap_start = state_.trapping_start_x_m;
   const double trap_end = g_.dam_face_x_m + g_.dam_depth_m;
-  state_.drag_approach_n = state_.drag_trapping_n = state_.drag_captured_n = 0.0;
-  state_.drag_structure_n = state_.buoyancy_n = 0.0;
-  for (std::size_t i = 0; i < b.size(); ++i) {
+  // the diagnostics below: structure sums come from the structure's range, boulder sums from the
+  // boulders' range, so two ranges on two threads never write the same one
+  for (std::size_t i = begin; i < end; ++i) {
     if (b.inv_mass[i] == 0.0) continue;
     const bool boulder = b.kind[i] == BodyKind::kBoulder;
     if (!boulder && !s_.drag_on_structure) continue;
@@ -183,9 +207,15 @@ void WaterFlow::apply(BodyStore& b, double t, double) {
     if (b.shape[i] == Shape::kSphere) {
       const double wet = h - (x.z() - r);  // how deep the sphere's lowest point is
       if (wet <= 0.0) continue;
-      area = submerged_cap_area(r, wet);
-      volume = submerged_cap_volume(r, wet);
+      if (wet >= 2.0 * r) {  // under water entirely: most boulders, no trigonometry
+        area = kPi * r * r;
+        volume = 4.0 / 3.0 * kPi * r * r * r;
+      } else {
+        area = submerged_cap_area(r, wet);
+        volume = submerged_cap_volume(r, wet);
+      }
       centre_depth = h - x.z();
+
     } else {
       // a cylinder element: the wet fraction of its length, projected across the flow
       const Vec3 axis = b.axis[i];

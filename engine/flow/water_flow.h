@@ -36,7 +36,10 @@ struct FlowSettings {
   double drag_coefficient = 0.49;  // C_D (paper Table 1)
   double water_density_kg_m3 = 1000.0;
   bool buoyancy = true;
-  double trapping_length_m = 0.5;    // length of the trapping domain upstream of the dam
+  // Length of the trapping domain upstream of the dam, at least; it reaches further upstream when
+  // the deposit does (the dammed water stands over the whole deposit).
+  double trapping_length_m = 0.5;
+
   double section_coefficient = 1.0;  // k_m of Eq. 14
   double column_angle_deg = 90.0;    // theta_m of Eq. 14: columns normal to the bed
   double capture_speed_mps = 0.2;    // a boulder this slow in the trapping domain is captured
@@ -76,7 +79,9 @@ struct FlowState {
   double mean_velocity_mps = 0.0;    // U_bar at the dam (Eq. 13)
   double alpha = 0.0, beta = 0.0;    // Eqs. 15-16 at the dam
   double front_x_m = 0.0;
+  double trapping_start_x_m = 0.0;  // upstream end of the trapping domain (grows with the deposit)
   std::size_t captured = 0;
+
   // where the water pushes, along the bed, at the last step [N] (diagnostics)
   double drag_approach_n = 0.0;   // boulders upstream of the trapping domain
   double drag_trapping_n = 0.0;   // boulders in the trapping domain, not captured
@@ -89,7 +94,9 @@ class WaterFlow : public BodyForceField {
  public:
   WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed);
   const char* name() const override { return "water flow"; }
-  void apply(BodyStore& bodies, double time_s, double dt_s) override;
+  void begin_step(const BodyStore& bodies, double time_s, double dt_s) override;
+  void apply(BodyStore& bodies, double time_s, double dt_s, std::size_t begin,
+             std::size_t end) override;
 
   // ---- the model's pieces, exposed for tests and docs ----
   double surface_velocity() const { return surface_; }  // U

@@ -1,5 +1,6 @@
 #include "engine/integrate/integrator.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/integrate/posture_matrix.h"
@@ -13,15 +14,16 @@ Vec3 omega_from_momentum(const Mat3& r, const Vec3& inv_inertia, const Vec3& l) 
 
 }  // namespace
 
-IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in) {
+IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in, std::size_t begin,
+                           std::size_t end) {
   IntegrationStats stats;
   const double dt = in.dt;
-  const std::size_t n = b.size();
-  const bool watch = in.reference_position && in.reference_position->size() == n;
+  const std::size_t n = std::min(end, b.size());
+  const bool watch = in.reference_position && in.reference_position->size() == b.size();
   const double limit = in.rebuild_distance;
   const double limit2 = limit * limit;
   double work = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < n; ++i) {
     const double im = b.inv_mass[i];
     if (im == 0.0) continue;  // fixed bodies never move
 
@@ -43,6 +45,7 @@ IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in) {
         if (b.kind[i] != BodyKind::kBoulder) b.rotation[i] = b.orientation[i].toRotationMatrix();
       } else if (turn) {
         b.rotation[i] = posture_matrix_update(b.rotation[i].transpose(), w * dt).transpose();
+        if (b.kind[i] != BodyKind::kBoulder) b.orientation[i] = Quat(b.rotation[i]).normalized();
       }
     } else {
       const Mat3& r0 = b.rotation[i];
@@ -57,6 +60,8 @@ IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in) {
         b.rotation[i] = b.orientation[i].toRotationMatrix();
       } else {
         b.rotation[i] = posture_matrix_update(r0.transpose(), w0 * dt).transpose();
+        // connect springs read orientations as quaternions: the one nearest the posture matrix
+        b.orientation[i] = Quat(b.rotation[i]).normalized();
       }
       w = omega_from_momentum(b.rotation[i], ii, l);
       b.axis[i] = b.rotation[i].col(0);
@@ -67,9 +72,10 @@ IntegrationStats integrate(BodyStore& b, const IntegrationInputs& in) {
       if (!stats.non_finite) stats.non_finite_body = static_cast<std::uint32_t>(i);
       stats.non_finite = true;
     }
+    // rotational energy L.w / 2, with L known for anisotropic bodies
     stats.kinetic_energy +=
-        isotropic ? 0.5 * (b.mass[i] * v.squaredNorm() + b.inertia_body[i].x() * w.squaredNorm())
-                  : b.kinetic_energy(i);
+        0.5 * (b.mass[i] * v.squaredNorm() + (isotropic ? b.inertia_body[i].x() * w.squaredNorm()
+                                                        : b.angular_momentum[i].dot(w)));
 
     if (watch && !stats.rebuild_due) {
       const Vec3 d = in.periodic.min_image(x - (*in.reference_position)[i]);

@@ -44,6 +44,8 @@ struct IntegrationStats {
   std::uint32_t non_finite_body = 0;
 };
 
-IntegrationStats integrate(BodyStore& bodies, const IntegrationInputs& in);
+// Moves bodies [begin, end) (all of them by default).
+IntegrationStats integrate(BodyStore& bodies, const IntegrationInputs& in, std::size_t begin = 0,
+                           std::size_t end = static_cast<std::size_t>(-1));
 
 }  // namespace sabodem

@@ -155,6 +155,8 @@ std::vector<Error> validate_case(const CaseSettings& c) {
   v.need(n.skin_m >= 0.0 && n.skin_m < 1.0, "numerics.skin_m", "must be in [0, 1)", n.skin_m);
   v.need(n.max_overlap_fraction > 0.0 && n.max_overlap_fraction <= 1.0,
          "numerics.max_overlap_fraction", "must be in (0, 1]", n.max_overlap_fraction);
+  v.need(n.threads >= 0 && n.threads <= 2, "numerics.threads", "must be 0 (automatic), 1 or 2",
+         n.threads);
 
   const OutputSettings& o = c.output;
   v.need(finite_positive(o.end_time_s) && o.end_time_s <= 3600.0, "output.end_time_s",
@@ -219,6 +221,7 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.time_step.allow_above_critical = c.numerics.allow_above_critical;
   ws.stability.max_overlap_fraction = c.numerics.max_overlap_fraction;
   ws.boulder_orientation = c.numerics.boulder_orientation;
+  ws.threads = c.numerics.threads;
 
   const PileLayout pile = pile_layout(c);
   const double back = std::min(0.0, pile.release_x - pile.rows * pile.pitch);

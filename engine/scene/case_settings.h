@@ -49,6 +49,7 @@ struct NumericsSettings {
   double max_overlap_fraction = 0.25;
   bool allow_above_critical = false;  // stability studies only
   bool boulder_orientation = false;   // integrate boulder orientation (output only)
+  int threads = 0;                    // 1 or 2; 0: two when the machine has them
 };
 
 struct OutputSettings {

@@ -1,5 +1,6 @@
 #include "engine/world/world.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -31,6 +32,13 @@ Status World::prepare() {
   for (std::size_t i = 0; i < bodies_.size(); ++i) kinetic_ += bodies_.kinetic_energy(i);
   energy_in_ = kinetic_;
   prepared_ = true;
+  // two threads pay off when both halves of a step have work: a structure and boulders
+  const bool both = bodies_.boulder_begin() > 0 && bodies_.size() > bodies_.boulder_begin();
+  const int threads = settings_.threads > 0
+                          ? settings_.threads
+                          : (std::thread::hardware_concurrency() >= 2 && both ? 2 : 1);
+  team_.reset();
+  if (threads >= 2 && both) team_ = std::make_unique<StepTeam>();
   if (Status s = rebuild_neighbours(); !s) return s;
   // a scene may start with overlaps: their elastic energy is energy put in
   const ContactInputs in{planes_, laws_, joints_, settings_.periodic, report_.dt_s};
@@ -58,6 +66,34 @@ Status World::rebuild_neighbours() {
   return {};
 }
 
+void World::boulder_forces(double dt, ContactStats& stats) {
+  const std::size_t b0 = bodies_.boulder_begin(), n = bodies_.size();
+  const Vec3 g = settings_.gravity;
+  for (std::size_t i = b0; i < n; ++i) {
+    bodies_.force[i] = bodies_.mass[i] * g + bodies_.external_force[i];
+    bodies_.torque[i] = bodies_.external_torque[i];
+  }
+  for (auto& f : fields_) f->apply(bodies_, time_, dt, b0, n);
+  // kept apart: the energy budget counts the work of these forces
+  std::copy(bodies_.force.begin() + b0, bodies_.force.end(), body_force_.begin() + b0);
+  std::copy(bodies_.torque.begin() + b0, bodies_.torque.end(), body_torque_.begin() + b0);
+  const ContactInputs in{planes_, laws_, joints_, settings_.periodic, dt};
+  stats = solve_boulder_contacts(bodies_, cache_, in, contact_loads_);
+}
+
+void World::structure_forces(double dt) {
+  const std::size_t b0 = bodies_.boulder_begin();
+  const Vec3 g = settings_.gravity;
+  for (std::size_t i = 0; i < b0; ++i) {
+    bodies_.force[i] = bodies_.mass[i] * g + bodies_.external_force[i];
+    bodies_.torque[i] = bodies_.external_torque[i];
+  }
+  for (auto& f : fields_) f->apply(bodies_, time_, dt, 0, b0);
+  std::copy(bodies_.force.begin(), bodies_.force.begin() + b0, body_force_.begin());
+  std::copy(bodies_.torque.begin(), bodies_.torque.begin() + b0, body_torque_.begin());
+  springs_.compute(bodies_);
+}
+
 Status World::step() {
   if (!prepared_) return Error{ErrorCode::kInternal, "World::step before prepare()", ""};
   const double dt = report_.dt_s;
@@ -68,23 +104,28 @@ Status World::step() {
       if (Status s = rebuild_neighbours(); !s) return s;
     }
   }
+  const std::size_t n = bodies_.size(), b0 = bodies_.boulder_begin();
+  body_force_.resize(n);
+  body_torque_.resize(n);
+  ContactStats cs;
   {
+    // Forces. With two threads the boulders' half (their body forces and their contacts with each
+    // other and the planes) and the structure's half (its body forces and connect springs) run
+    // at once; the profile then books both under "forces".
     StageProfile::Scope scope(profile_, Stage::kForces);
-    const std::size_t n = bodies_.size();
-    const Vec3 g = settings_.gravity;
-    for (std::size_t i = 0; i < n; ++i) {
-      bodies_.force[i] = bodies_.mass[i] * g + bodies_.external_force[i];
-      bodies_.torque[i] = bodies_.external_torque[i];
+    for (auto& f : fields_) f->begin_step(bodies_, time_, dt);
+    if (team_) {
+      team_->run([&] { boulder_forces(dt, cs); }, [&] { structure_forces(dt); });
+    } else {
+      structure_forces(dt);
+      boulder_forces(dt, cs);
     }
-    for (auto& f : fields_) f->apply(bodies_, time_, dt);
-    body_force_ = bodies_.force;  // kept apart: the energy budget counts their work
-    body_torque_ = bodies_.torque;
-    springs_.compute(bodies_);
   }
   {
+    // boulders meeting the structure: few pairs, touching both halves, one thread
     StageProfile::Scope scope(profile_, Stage::kContacts);
     const ContactInputs in{planes_, laws_, joints_, settings_.periodic, dt};
-    const ContactStats cs = solve_contacts(bodies_, cache_, in, contact_loads_);
+    merge(cs, solve_structure_contacts(bodies_, cache_, in, contact_loads_));
     last_max_overlap_ = cs.max_overlap_ratio;
     last_worst_body_ = cs.worst_body;
     last_touching_ = cs.touching;
@@ -103,7 +144,20 @@ Status World::step() {
     in.reference_position = &grid_.reference_positions();
     in.reference_axis = &grid_.reference_axes();
     in.rebuild_distance = 0.5 * settings_.broad_phase.skin;
-    is = integrate(bodies_, in);
+    IntegrationStats a, b;
+    if (team_) {
+      team_->run([&] { a = integrate(bodies_, in, b0, n); },
+                 [&] { b = integrate(bodies_, in, 0, b0); });
+    } else {
+      b = integrate(bodies_, in, 0, b0);
+      a = integrate(bodies_, in, b0, n);
+    }
+    // merged in a fixed order: the same sums with one thread or two
+    is.kinetic_energy = b.kinetic_energy + a.kinetic_energy;
+    is.work = b.work + a.work;
+    is.rebuild_due = a.rebuild_due || b.rebuild_due;
+    is.non_finite = a.non_finite || b.non_finite;
+    is.non_finite_body = b.non_finite ? b.non_finite_body : a.non_finite_body;
     kinetic_ = is.kinetic_energy;
     energy_in_ += is.work;
     rebuild_due_ = is.rebuild_due;

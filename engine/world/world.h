@@ -29,6 +29,7 @@
 #include "engine/world/body_store.h"
 #include "engine/world/periodicity.h"
 #include "engine/world/plane.h"
+#include "engine/world/step_team.h"
 #include "engine/world/structure.h"
 
 namespace sabodem {
@@ -59,6 +60,9 @@ struct WorldSettings {
   Periodicity periodic;
   // Integrate boulders' orientation (spheres: it enters no force; only output wants it).
   bool boulder_orientation = false;
+  // 2: the structure and the boulders step on two threads at once (same result as 1, bit for
+  // bit); 0: two when the machine has them and the scene has both.
+  int threads = 0;
   // Boulders whose centre leaves this box are removed at the next neighbour rebuild (outflow);
   // leaving through hi.x counts as "downstream".
   bool remove_outside = false;
@@ -117,6 +121,9 @@ class World {
  private:
   Status rebuild_neighbours();
   Status check_stability(const IntegrationStats& is) const;
+  // the two halves of the force stage; each writes only to its own bodies
+  void boulder_forces(double dt, ContactStats& stats);
+  void structure_forces(double dt);
 
   WorldSettings settings_;
   ContactLawTable laws_;
@@ -133,6 +140,7 @@ class World {
   StageProfile profile_;
   ContactLoads contact_loads_;
   std::vector<Vec3> body_force_, body_torque_;  // scratch: this step's non-contact forces
+  std::unique_ptr<StepTeam> team_;
   bool prepared_ = false;
   bool rebuild_due_ = true;
   double time_ = 0.0;

@@ -2,6 +2,8 @@
 // so the engine is unchanged) takes a frame to its static equilibrium in a few periods.
 #pragma once
 
+#include <algorithm>
+
 #include "engine/world/body_force_field.h"
 #include "engine/world/world.h"
 
@@ -13,10 +15,10 @@ class StructureDrag : public BodyForceField {
       : rate_(rate_per_s), all_(boulders_too) {}
   void set_rate(double rate_per_s) { rate_ = rate_per_s; }
   const char* name() const override { return "structure drag"; }
-  void apply(BodyStore& b, double, double) override {
+  void apply(BodyStore& b, double, double, std::size_t begin, std::size_t end) override {
     if (rate_ == 0.0) return;
-    const std::size_t end = all_ ? b.size() : b.boulder_begin();
-    for (std::size_t i = 0; i < end; ++i) {
+    if (!all_) end = std::min(end, b.boulder_begin());
+    for (std::size_t i = begin; i < end; ++i) {
       if (b.inv_mass[i] == 0.0) continue;
       b.force[i] -= rate_ * b.mass[i] * b.velocity[i];
       // rotational drag alike, through the inertia

@@ -79,3 +79,41 @@ TEST(RollingResistance, HoldsBelowThresholdAndDeceleratesAbove) {
 
 }  // namespace
 }  // namespace sabodem::testing
+
+#include "engine/scene/case_builder.h"
+
+namespace sabodem::testing {
+namespace {
+
+// The structure and the boulders step on two threads at once: the state after every step must be
+// exactly what one thread gives.
+TEST(Determinism, TwoThreadsGiveTheSameStateAsOne) {
+  CaseSettings c = paper_flume_case();
+  c.flume.length_m = 1.4;
+  c.flume.wall_height_m = 0.4;
+  c.dam.upstream_face_x_m = 1.0;
+  c.dam.column_elements = 4;
+  c.dam.beam_elements = 1;
+  c.boulders.count = 60;
+  c.boulders.release_distance_m = 0.4;
+  c.boulders.initial_velocity_mps = 2.0;
+  c.flow.advancing_front = false;  // water everywhere: the flow acts on both halves
+  std::vector<std::vector<Vec3>> states;
+  for (int threads : {1, 2}) {
+    c.numerics.threads = threads;
+    auto scene = build_case(c);
+    ASSERT_TRUE(scene.ok()) << scene.error().to_string();
+    World& w = *scene->world;
+    for (int i = 0; i < 60000; ++i) ASSERT_TRUE(w.step().ok());  // the boulders reach the dam
+    EXPECT_GT(w.sample().structure_contacts + w.removed_downstream(), 0u);
+    std::vector<Vec3> s = w.bodies().position;
+    s.insert(s.end(), w.bodies().velocity.begin(), w.bodies().velocity.end());
+    s.insert(s.end(), w.bodies().angular_velocity.begin(), w.bodies().angular_velocity.end());
+    states.push_back(s);
+  }
+  ASSERT_EQ(states[0].size(), states[1].size());
+  EXPECT_EQ(std::memcmp(states[0].data(), states[1].data(), states[0].size() * sizeof(Vec3)), 0);
+}
+
+}  // namespace
+}  // namespace sabodem::testing

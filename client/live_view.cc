@@ -77,10 +77,12 @@ std::string LiveView::progress_line() const {
   bar += std::string(static_cast<std::size_t>(width - fill), '.');
   char buf[256];
   const double load = load_.empty() ? 0.0 : load_.back();
+  // the state first: a narrow terminal cuts the end of the line, never the state
   std::snprintf(buf, sizeof(buf),
-                "[%s] %5.1f%%  t %6.3f/%.2f s  %7.0f steps/s  ETA %-7s load %7.2f N  %s",
-                bar.c_str(), 100.0 * p.fraction(), p.sim_time_s(), p.end_time_s(), p.steps_per_s(),
-                duration(p.eta_s()).c_str(), load, v1::JobState_Name(job_.state()).c_str());
+                "%-9s [%s] %5.1f%%  t %6.3f/%.2f s  %6.0f steps/s  ETA %-6s %7.2f N",
+                v1::JobState_Name(job_.state()).c_str(), bar.c_str(), 100.0 * p.fraction(),
+                p.sim_time_s(), p.end_time_s(), p.steps_per_s(), duration(p.eta_s()).c_str(), load);
+
   return buf;
 }
 
@@ -119,10 +121,14 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
     out.push_back((r % 3 == 0 ? std::string(label) : std::string("         |")) + grid[r]);
   }
   out.push_back("         +" + std::string(static_cast<std::size_t>(plot_w), '-'));
-  char axis[128];
-  std::snprintf(axis, sizeof(axis), "          0 s%*s%.1f s   * %s   - - design load %.1f N",
-                plot_w - 16, "", tmax, hung_ ? "load cell" : "Eq. 23", design_);
-  out.push_back(axis);
+  char axis[64];
+  std::snprintf(axis, sizeof(axis), "%.1f s", tmax);
+  out.push_back("         0 s" +
+                std::string(static_cast<std::size_t>(std::max(1, plot_w - 8)), ' ') + axis);
+  char legend[128];
+  std::snprintf(legend, sizeof(legend), "         * %s    - - design load (Eq. 24) %.1f N",
+                hung_ ? "load cell" : "Eq. 23", design_);
+  out.push_back(legend);
   return out;
 }
 

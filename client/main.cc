@@ -208,6 +208,25 @@ int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on
     }
   });
 
+  // Ctrl-C: cancel whatever call is open, so that a blocked Read() returns at once (a queued job
+  // sends nothing to wake it)
+  std::atomic<bool> watching{true};
+  std::thread interrupter([&] {
+    while (watching && !g_interrupted) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!g_interrupted) return;
+    std::lock_guard<std::mutex> lock(ctx_mu);
+    if (loads_ctx) loads_ctx->TryCancel();
+    if (watch_ctx) watch_ctx->TryCancel();
+  });
+  struct StopInterrupter {
+    std::atomic<bool>& flag;
+    std::thread& t;
+    ~StopInterrupter() {
+      flag = false;
+      t.join();
+    }
+  } stop_interrupter{watching, interrupter};
+
   v1::JobState final_state = job.state();
   int unreachable = 0;
   while (!g_interrupted) {

@@ -48,3 +48,21 @@ if(SABODEM_BUILD_SERVER)
     SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
   add_dependencies(service_tests sabodem-server)
 endif()
+
+# Python tests run with Debian's interpreter (its python3-grpcio and python3-vtk9), whatever
+# python3 comes first on PATH.
+if(SABODEM_BUILD_SERVER)
+  set(SABODEM_PY_ENV
+    SABODEM_BIN=$<TARGET_FILE:sabodem>
+    SABODEM_SERVER_BIN=$<TARGET_FILE:sabodem-server>
+    SABODEM_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+  add_test(NAME python_client COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_python_client.py)
+  set_tests_properties(python_client PROPERTIES LABELS service ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300)
+  foreach(t local_and_remote_runs_give_identical_loads_csv every_exit_code
+            watch_resumes_after_the_server_restarts results_open_in_paraview_and_the_plot_is_an_image
+            live_view_in_a_terminal_and_plain_when_piped json_output_for_scripts
+            design_office_example_plots_a_gap_study)
+    add_test(NAME e2e.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py Cli.test_${t})
+    set_tests_properties(e2e.${t} PROPERTIES LABELS e2e ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 600)
+  endforeach()
+endif()

@@ -1,0 +1,230 @@
+"""End-to-end tests of the sabodem command line with the real binaries: local and remote runs
+agree byte for byte, every exit code is reached, watch survives a server restart, the results
+folder opens in the tools it is meant for (VTK read back with Debian's python3-vtk9, the plot a
+valid image), and the live view renders in a pseudo-terminal and stays plain when piped."""
+import json
+import os
+import pty
+import select
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "python"))
+import sabodem_testlib as lib  # noqa: E402
+from sabodem_testlib import cli  # noqa: E402
+
+
+def wait_state(server, job, states, timeout=120):
+    end = time.time() + timeout
+    while time.time() < end:
+        rc, out, _ = cli("--output", "json", "status", job, server=server)
+        if rc == 0 and json.loads(out).get("state") in states:
+            return json.loads(out)
+        time.sleep(0.1)
+    raise AssertionError(f"{job} never reached {states}")
+
+
+def wait_samples(server, job, n, timeout=120):
+    end = time.time() + timeout
+    while time.time() < end:
+        rc, out, _ = cli("--output", "json", "status", job, server=server)
+        if rc == 0 and int(json.loads(out).get("progress", {}).get("load_samples", 0)) >= n:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"{job} stored fewer than {n} samples")
+
+
+class Cli(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="sabodem-e2e-")
+        self.case = lib.write_case(self.tmp, lib.small_case(0.3))
+        self.long_case = lib.write_case(self.tmp, lib.small_case(30.0), "long.json")
+
+    def test_local_and_remote_runs_give_identical_loads_csv(self):
+        rc, out, err = cli("run", self.case, "--out", f"{self.tmp}/local",
+                           data_dir=f"{self.tmp}/local-data")
+        self.assertEqual(rc, 0, err)
+        with lib.Server() as srv:
+            rc, out, err = cli("run", self.case, "--out", f"{self.tmp}/remote", server=srv.address)
+            self.assertEqual(rc, 0, err)
+        for f in ("loads.csv", "members.csv", "summary.json"):
+            a = open(f"{self.tmp}/local/{f}", "rb").read()
+            b = open(f"{self.tmp}/remote/{f}", "rb").read()
+            if f == "summary.json":  # wall time differs, everything else must not
+                a, b = json.loads(a), json.loads(b)
+                a.pop("wall_s"), b.pop("wall_s")
+            self.assertEqual(a, b, f)
+        self.assertIn("plot loads.png", out)
+
+    def test_every_exit_code(self):
+        bad = lib.write_case(self.tmp, {"flow": {"depth_m": -0.1}}, "bad.json")
+        self.assertEqual(cli("frobnicate")[0], 2)                                 # usage
+        self.assertEqual(cli("validate", self.case, data_dir=f"{self.tmp}/d")[0], 0)
+        rc, _, err = cli("validate", bad, data_dir=f"{self.tmp}/d")
+        self.assertEqual(rc, 3)                                                   # invalid case
+        self.assertIn("flow.depth_m", err)
+        self.assertEqual(cli("--server", "127.0.0.1:1", "list")[0], 7)            # unreachable
+        unstable = lib.write_case(self.tmp, lib.small_case(
+            0.2, numerics={"time_step_s": 2e-4, "allow_above_critical": True}), "unstable.json")
+        with lib.Server(extra=["--workers", "1", "--max-queue", "1"]) as srv:
+            rc, _, err = cli("run", unstable, "--out", f"{self.tmp}/u", server=srv.address)
+            self.assertEqual(rc, 4, err)                                          # job failed
+            self.assertIn("at step", err)
+            self.assertEqual(cli("status", "job-nope", server=srv.address)[0], 8)  # not found
+            rc, running, _ = cli("submit", self.long_case, server=srv.address)
+            running = running.strip()
+            wait_state(srv.address, running, {"RUNNING"})
+            rc, queued, _ = cli("submit", self.long_case, server=srv.address)
+            self.assertEqual(rc, 0)
+            queued = queued.strip()
+            self.assertEqual(cli("submit", self.long_case, server=srv.address)[0], 9)  # busy
+            self.assertEqual(cli("cancel", queued, server=srv.address)[0], 0)
+            self.assertEqual(cli("watch", queued, server=srv.address)[0], 5)       # cancelled
+            # detach: Ctrl-C during watch leaves the job running
+            p = subprocess.Popen([lib.SABODEM, "--server", srv.address, "--plain", "watch", running],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            time.sleep(1.5)
+            p.send_signal(signal.SIGINT)
+            p.wait(timeout=30)
+            self.assertEqual(p.returncode, 11)                                     # detached
+            self.assertEqual(wait_state(srv.address, running, {"RUNNING"})["state"], "RUNNING")
+            cli("cancel", running, server=srv.address)
+        token = os.path.join(self.tmp, "token")
+        open(token, "w").write("s3cret\n")
+        with lib.Server(extra=["--token-file", token]) as srv:
+            self.assertEqual(cli("list", server=srv.address)[0], 10)               # unauthenticated
+            self.assertEqual(cli("--token-file", token, "list", server=srv.address)[0], 0)
+
+    def test_watch_resumes_after_the_server_restarts(self):
+        srv = lib.Server().start()
+        rc, job, _ = cli("submit", self.long_case, server=srv.address)
+        job = job.strip()
+        wait_samples(srv.address, job, 20)
+        watch = subprocess.Popen([lib.SABODEM, "--server", srv.address, "--plain", "watch", job],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(1.0)
+        srv.stop(signal.SIGKILL)   # the server dies under the watcher ...
+        time.sleep(1.0)
+        srv.start()                # ... and comes back on the same data
+        out, err = watch.communicate(timeout=60)
+        self.assertEqual(watch.returncode, 6, err)  # it reconnected and saw the job interrupted
+        self.assertIn("interrupted", err)
+        srv.stop()
+
+    def test_results_open_in_paraview_and_the_plot_is_an_image(self):
+        rc, out, err = cli("run", self.case, "--out", f"{self.tmp}/r", data_dir=f"{self.tmp}/d")
+        self.assertEqual(rc, 0, err)
+        r = f"{self.tmp}/r"
+        with open(f"{r}/loads.png", "rb") as f:
+            head = f.read(24)
+        self.assertEqual(head[:8], b"\x89PNG\r\n\x1a\n")
+        width, height = struct.unpack(">II", head[16:24])
+        self.assertEqual((width, height), (1000, 560))
+        self.assertIn('width="1000pt" height="560pt"', open(f"{r}/loads.svg").read()[:400])
+        probe = subprocess.run(["/usr/bin/python3", "-c", VTK_PROBE, r], capture_output=True,
+                               text=True, timeout=120)
+        self.assertEqual(probe.returncode, 0, probe.stderr)
+        facts = json.loads(probe.stdout)
+        self.assertGreater(facts["steps"], 3)
+        self.assertEqual(facts["boulder_points"], 30)  # every boulder at t = 0
+        for a in ("radius", "velocity", "id"):
+            self.assertIn(a, facts["boulder_arrays"])
+        self.assertEqual(facts["dam_lines"], 8 * 4 + 2 * 10 * 1)  # cylinders: columns, beams, struts
+        self.assertEqual(facts["dam_verts"], 8)  # the joint spheres on the column tops
+
+    def test_live_view_in_a_terminal_and_plain_when_piped(self):
+        with lib.Server() as srv:
+            rc, job, _ = cli("submit", lib.write_case(self.tmp, lib.small_case(0.6), "mid.json"),
+                             server=srv.address)
+            job = job.strip()
+            pid, fd = pty.fork()
+            if pid == 0:
+                os.environ["TERM"] = "xterm"
+                os.execv(lib.SABODEM, [lib.SABODEM, "--server", srv.address, "watch", job])
+            fcntl_winsize(fd, 30, 110)
+            data = b""
+            end = time.time() + 120
+            while time.time() < end:
+                r, _, _ = select.select([fd], [], [], 0.5)
+                if r:
+                    try:
+                        chunk = os.read(fd, 65536)
+                    except OSError:
+                        break
+                    if not chunk:
+                        break
+                    data += chunk
+            _, status = os.waitpid(pid, 0)
+            self.assertEqual(os.waitstatus_to_exitcode(status), 0)
+            text = data.decode("utf-8", "replace")
+            self.assertIn("steps/s", text)
+            self.assertIn("SUCCEEDED", text)
+            self.assertIn("design load", text)
+            self.assertIn("*", text)
+            # redrawn in place with only two escape sequences: cursor up n lines, clear line
+            import re
+            escapes = set(re.findall(r"\x1b\[[0-9;]*[A-Za-z]", text))
+            self.assertTrue(escapes)
+            for e in escapes:
+                self.assertRegex(e, r"^\x1b\[(\d+F|2K)$")
+            self.assertNotIn("\ufffd", text)  # no broken bytes
+            # piped: plain lines, no escapes
+            rc, out, err = cli("watch", job, server=srv.address)
+            self.assertEqual(rc, 0)
+            self.assertNotIn("\x1b", err + out)
+            self.assertIn("SUCCEEDED", err)
+
+    def test_design_office_example_plots_a_gap_study(self):
+        png = os.path.join(self.tmp, "gaps.png")
+        with lib.Server() as srv:
+            p = subprocess.run(["/usr/bin/python3", os.path.join(lib.SOURCE, "client", "examples",
+                                                                 "column_gap_study.py"),
+                                "--server", srv.address, "--quick", "--gaps", "0.05", "0.09",
+                                "--png", png], capture_output=True, text=True, timeout=600,
+                               env={**os.environ, "TMPDIR": self.tmp})
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertIn("gap 50 mm: peak", p.stdout)
+        self.assertIn("gap 90 mm: peak", p.stdout)
+        with open(png, "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+
+    def test_json_output_for_scripts(self):
+        rc, out, err = cli("--output", "json", "validate", self.case, data_dir=f"{self.tmp}/d")
+        self.assertEqual(rc, 0, err)
+        v = json.loads(out)
+        self.assertTrue(v["valid"])
+        self.assertGreater(float(v["estimate"]["time_step_s"]), 0)
+
+
+def fcntl_winsize(fd, rows, cols):
+    import fcntl
+    import termios
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+
+
+VTK_PROBE = r"""
+import json, sys, glob, xml.etree.ElementTree as ET
+import vtk
+r = sys.argv[1]
+steps = ET.parse(r + "/snapshots.pvd").getroot().findall(".//DataSet")
+def read(path):
+    x = vtk.vtkXMLPolyDataReader(); x.SetFileName(path); x.Update(); return x.GetOutput()
+b = read(r + "/vtk/boulders_00000.vtp")
+d = read(r + "/vtk/dam_00000.vtp")
+pd = b.GetPointData()
+print(json.dumps({
+    "steps": len(steps) // 2,
+    "boulder_points": b.GetNumberOfPoints(),
+    "boulder_arrays": [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())],
+    "dam_lines": d.GetNumberOfLines(),
+    "dam_verts": d.GetNumberOfVerts(),
+}))
+"""
+
+if __name__ == "__main__":
+    unittest.main()

@@ -31,6 +31,8 @@ add_subdirectory(engine)
 if(SABODEM_BUILD_SERVER)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # the plots
   add_subdirectory(proto)
   add_subdirectory(server)
   add_subdirectory(client)

@@ -1,6 +1,3 @@
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-
 add_library(sabodem_client_lib connection.cc live_view.cc load_plot.cc)
 target_include_directories(sabodem_client_lib PUBLIC ${PROJECT_SOURCE_DIR} ${CLI11_INCLUDE})
 # the client talks only to the proto; the in-process server is the one way in to the engine

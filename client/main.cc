@@ -31,9 +31,11 @@ namespace fs = std::filesystem;
 using namespace sabodem;
 using namespace sabodem::cli;
 
-bool JobEntry_final(v1::JobState s);
-
 namespace {
+
+bool is_final(v1::JobState s) {
+  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
+}
 
 std::atomic<bool> g_interrupted{false};
 void on_sigint(int) {
@@ -245,7 +247,7 @@ int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on
       view.on_job(ev.job());
       final_state = ev.job().state();
       job = ev.job();
-      if (JobEntry_final(final_state)) {
+      if (is_final(final_state)) {
         ended = true;
         break;
       }
@@ -460,10 +462,6 @@ int cmd_cancel(Connection& c, const std::string& id) {
 }
 
 }  // namespace
-
-bool JobEntry_final(v1::JobState s) {  // forward-declared above
-  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
-}
 
 int main(int argc, char** argv) {
   Globals g;

@@ -117,6 +117,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
     TAKE(d, load_cell_stiffness_n_per_m, o.load_cell_stiffness_n_per_m);
     TAKE(d, load_cell_rotational_stiffness_nm_per_rad, o.load_cell_rotational_stiffness_nm_per_rad);
     TAKE(d, base_clearance_m, o.base_clearance_m);
+    TAKE(d, rigid, o.rigid);
   }
 
   const v1::Boulders& b = c.boulders();
@@ -223,6 +224,7 @@ v1::Case to_proto(const CaseSettings& s) {
     d->set_load_cell_stiffness_n_per_m(o.load_cell_stiffness_n_per_m);
     d->set_load_cell_rotational_stiffness_nm_per_rad(o.load_cell_rotational_stiffness_nm_per_rad);
     d->set_base_clearance_m(o.base_clearance_m);
+    d->set_rigid(o.rigid);
   }
   v1::Boulders* b = c.mutable_boulders();
   b->set_count(s.boulders.count);

@@ -150,7 +150,7 @@ class JobObserver : public Observer {
 
   bool failed() const { return failed_; }
   const std::string& failure() const { return failure_; }
-  LoadHistory history{true};
+  LoadHistory history;
 
  private:
   void publish(const Sample& s) {
@@ -192,6 +192,8 @@ class JobObserver : public Observer {
   std::string failure_;
 };
 
+}  // namespace
+
 void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::RunEstimate* est) {
   const World& w = *scene.world;
   const TimeStepReport& ts = w.time_step();
@@ -211,8 +213,6 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_design_convention(scene.info.design.convention);
   est->set_ensemble_members(members);
 }
-
-}  // namespace
 
 JobManager::JobManager(JobStore& store, ServerLimits limits, int workers)
     : store_(store), limits_(limits), workers_(std::max(1, workers)) {}
@@ -425,7 +425,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   double dt = 0.0;
   std::int64_t steps = 0;
   DesignLoads design;
-  bool hung = true;
+  MeasuredLoad measured = MeasuredLoad::kLoadCell;
   for (int m = 0; m < members; ++m) {
     CaseSettings s = e->settings;
     s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
@@ -436,10 +436,12 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     }
     World& w = *scene->world;
     design = scene->info.design;
-    hung = !s.has_dam || s.dam.support == DamSupport::kHung;
+    measured = !s.has_dam || s.dam.rigid            ? MeasuredLoad::kContact
+               : s.dam.support == DamSupport::kHung ? MeasuredLoad::kLoadCell
+                                                    : MeasuredLoad::kTotal;
     dt = w.dt();
     JobObserver obs(e, w.structure(), limits_, m, members, s.output.end_time_s, w.dt());
-    obs.history = LoadHistory(hung);
+    obs.history = LoadHistory(measured);
     RunOptions ro;
     ro.end_time_s = s.output.end_time_s;
     ro.sample_interval_s = s.output.sample_interval_s;
@@ -491,7 +493,9 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     out.set_fluid_force_n(design.fluid_force_n);
     out.set_trapped_boulders(trapped[m]);
     out.set_passed_boulders(passed[m]);
-    out.set_measured_by(hung ? "load_cell" : "eq23");
+    out.set_measured_by(measured == MeasuredLoad::kLoadCell ? "load_cell"
+                        : measured == MeasuredLoad::kTotal  ? "eq23"
+                                                            : "eq20");
     return out;
   };
   v1::Summary summary = summary_of(0);

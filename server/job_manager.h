@@ -18,7 +18,15 @@
 #include "sabodem/v1/service.pb.h"
 #include "server/job_store.h"
 
+namespace sabodem {
+struct Scene;
+}
+
 namespace sabodem::server {
+
+// What a run of this scene would be: elements, time step and its limit, steps, samples, memory,
+// design loads (ValidateCase's estimate and every job's).
+void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::RunEstimate* est);
 
 struct ServerLimits {
   std::size_t max_queue = 16;                   // queued jobs; more is RESOURCE_EXHAUSTED

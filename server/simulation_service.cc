@@ -70,26 +70,9 @@ grpc::Status SimulationService::ValidateCase(grpc::ServerContext* ctx,
     if (!scene) {
       violations.push_back({scene.error().field, scene.error().message});
     } else {
-      const World& w = *scene->world;
       v1::RunEstimate* est = resp->mutable_estimate();
-      const int members = c->ensemble().has_members() ? c->ensemble().members() : 1;
-      est->set_boulders(static_cast<std::int64_t>(scene->info.boulders));
-      est->set_structure_elements(static_cast<std::int64_t>(scene->info.structure_cylinders +
-                                                            scene->info.structure_spheres));
-      est->set_connect_springs(static_cast<std::int64_t>(scene->info.connect_springs));
-      est->set_time_step_s(w.dt());
-      est->set_critical_step_s(w.time_step().critical_s);
-      est->set_limited_by(w.time_step().limited_by);
-      est->set_margin(w.time_step().margin);
-      est->set_steps(std::llround(settings.output.end_time_s / w.dt()) * members);
-      est->set_samples(
-          std::llround(settings.output.end_time_s / settings.output.sample_interval_s + 1) *
-          members);
-      est->set_memory_bytes(static_cast<std::int64_t>(scene->info.memory_estimate_bytes));
-      est->set_design_load_n(scene->info.design.sediment_load_n);
-      est->set_fluid_force_n(scene->info.design.fluid_force_n);
-      est->set_design_convention(scene->info.design.convention);
-      est->set_ensemble_members(members);
+      fill_estimate(*scene, settings, c->ensemble().has_members() ? c->ensemble().members() : 1,
+                    est);
       if (est->steps() > jobs_.limits().max_steps)
         violations.push_back({"output.end_time_s", "needs " + std::to_string(est->steps()) +
                                                        " steps; this server runs at most " +

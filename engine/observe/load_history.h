@@ -35,18 +35,36 @@ struct LoadSummary {
   double plateau_sd_n = 0.0;         // standard deviation of the measured load over the window
 };
 
+// Which load stands for "the load as the experiment measured it".
+enum class MeasuredLoad : std::uint8_t {
+  kLoadCell,  // a hung dam: the load cell
+  kTotal,     // a dam on its base: Eq. 23
+  kContact,   // a rigid dam (no springs): Eq. 20
+};
+
 class LoadHistory {
  public:
-  explicit LoadHistory(bool measured_by_load_cell = true) : load_cell_(measured_by_load_cell) {}
+  explicit LoadHistory(MeasuredLoad measured = MeasuredLoad::kLoadCell) : measured_(measured) {}
+
   void add(const Sample& s);
   void add(const LoadPoint& p) { points_.push_back(p); }
   const std::vector<LoadPoint>& points() const { return points_; }
   // the load as the experiment measured it
-  double measured(const LoadPoint& p) const { return load_cell_ ? p.load_cell_n : p.total_n; }
+  double measured(const LoadPoint& p) const {
+    switch (measured_) {
+      case MeasuredLoad::kLoadCell:
+        return p.load_cell_n;
+      case MeasuredLoad::kTotal:
+        return p.total_n;
+      case MeasuredLoad::kContact:
+        return p.contact_n;
+    }
+    return p.total_n;
+  }
   LoadSummary summary(double plateau_from_s = 3.0, double plateau_to_s = 5.0) const;
 
  private:
-  bool load_cell_;
+  MeasuredLoad measured_;
   std::vector<LoadPoint> points_;
 };
 

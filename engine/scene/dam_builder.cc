@@ -99,6 +99,8 @@ Result<FrameDesc> describe_dam(const DamSettings& s) {
   FrameDesc d;
   d.damping_ratio = s.damping_ratio;
   d.contact_material = s.contact_material;
+  d.rigid = s.rigid;
+
   d.load_direction = Vec3::UnitX();
   const int nc = s.columns_per_face;
   const double r = 0.5 * s.pipe_diameter_m;

@@ -44,6 +44,8 @@ struct DamSettings {
   int beam_elements = 3;
   double damping_ratio = 0.05;
   DamSupport support = DamSupport::kHung;
+  bool rigid = false;  // every element fixed, no connect springs: Eq. 20 only (studies)
+
   // the load cell as a whole (split evenly over the hangers at the column tops)
   double load_cell_stiffness_n_per_m = 2.0e6;
   double load_cell_rotational_stiffness_nm_per_rad = 400.0;

@@ -103,7 +103,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
   for (std::size_t k = 0; k < nn; ++k) {
     const FrameNode& node = d.nodes[k];
     const double r = node_radius[k] > 0.0 ? node_radius[k] : 0.0075;
-    if (node.support == NodeSupport::kFixed || node.support == NodeSupport::kHung) {
+    if (!d.rigid && (node.support == NodeSupport::kFixed || node.support == NodeSupport::kHung)) {
       BodyDesc a;
       a.kind = BodyKind::kAnchor;
       a.position = node.position;
@@ -114,7 +114,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
       anchor[k] = *id;
       ++rep.anchors;
     }
-    if (node.support == NodeSupport::kFixed) {
+    if (!d.rigid && node.support == NodeSupport::kFixed) {
       rep.node_body[k] = anchor[k];
       continue;
     }
@@ -124,10 +124,11 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
                               "a hung node must be where members end, not on a through member");
       continue;  // filled when the through member's elements exist
     }
-    if (ends[k] >= 2 || node.support == NodeSupport::kHung) {
+    if (ends[k] >= 2 || (!d.rigid && node.support == NodeSupport::kHung)) {
       BodyDesc s;
       s.kind = BodyKind::kStructure;
       s.shape = Shape::kSphere;
+      s.fixed = d.rigid;
       s.position = node.position;
       s.radius = r;
       s.density = node_density[k] > 0.0 ? node_density[k] : 7850.0;
@@ -192,6 +193,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
         c.density = fm.material.density_kg_m3;
         c.material = d.contact_material;
         c.member = static_cast<std::int32_t>(m);
+        c.fixed = d.rigid;
         auto id = add_body(c);
         if (!id) return id.error();
         const std::uint32_t el = *id;
@@ -215,7 +217,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
           if (last) member_ends.push_back({el, k, 0.5 * le}), member_index_of_end.push_back(m);
         }
         // spring to the previous element of the member
-        if (!member_elements[m].empty()) {
+        if (!d.rigid && !member_elements[m].empty()) {
           const std::uint32_t prev = member_elements[m].back();
           ConnectSpringDesc sd;
           sd.body_a = prev;
@@ -242,7 +244,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
     const End& end = member_ends[e];
     const std::size_t m = static_cast<std::size_t>(member_index_of_end[e]);
     const std::int64_t nb = rep.node_body[end.node];
-    if (nb < 0) continue;  // free end: a flat cap, nothing to join
+    if (d.rigid || nb < 0) continue;  // rigid, or a free end (a flat cap): nothing to join
     if (nb == static_cast<std::int64_t>(end.element)) continue;
     const FrameMember& fm = d.members[m];
     ConnectSpringDesc sd;
@@ -263,7 +265,7 @@ Result<FrameReport> build_frame(World& world, const FrameDesc& d) {
 
   // 4. hung nodes: the load cell joins the trestle anchor to the node's sphere
   for (std::size_t k = 0; k < nn; ++k) {
-    if (d.nodes[k].support != NodeSupport::kHung) continue;
+    if (d.rigid || d.nodes[k].support != NodeSupport::kHung) continue;
     ConnectSpringDesc sd;
     sd.body_a = static_cast<std::uint32_t>(anchor[k]);
     sd.body_b = static_cast<std::uint32_t>(rep.node_body[k]);

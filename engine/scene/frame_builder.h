@@ -62,6 +62,9 @@ struct FrameDesc {
   std::uint16_t contact_material = 0;
   LoadCellSettings load_cell;
   Vec3 load_direction = Vec3::UnitX();
+  // Rigid: every element fixed where it stands, no connect springs, no supports. The load is then
+  // Eq. 20 alone, and the time step is set by the boulders (for speed and accuracy studies).
+  bool rigid = false;
 };
 
 struct FrameReport {

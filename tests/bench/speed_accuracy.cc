@@ -1,0 +1,368 @@
+// speed_accuracy: how much accuracy each time step buys, and where each method breaks.
+//   speed_accuracy OUT_DIR [--quick]
+// writes OUT_DIR/speed_accuracy.csv and OUT_DIR/speed-accuracy.svg/.png (docs/speed-accuracy.md).
+//
+//  1. verification: normal impact sphere-plane at h = 0.8 (restitution against the closed form),
+//     and torque-free precession of a tilted spinning rod (rate against |L|/I_t) with both
+//     rotation methods, from a small step to beyond the stability limit;
+//  2. a reduced flume case (300 boulders, the paper's law and flow, calibrated as
+//     cases/flume-1-40.json) with a flexible and a rigid dam and both rotation methods, at the
+//     paper's dt = 1e-6 s, at the automatic step and at growing multiples until the run fails;
+//     errors of the peak and plateau loads against the same model at 1e-6 s.
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/observe/load_history.h"
+#include "engine/scene/case_builder.h"
+
+using namespace sabodem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Point {
+  std::string series;   // e.g. "flume flexible quaternion"
+  std::string metric;   // "peak", "plateau", "restitution", "precession"
+  double dt, multiple;  // step and step / automatic step
+  double wall_s;
+  double error;  // relative, >= 0
+  bool failed;   // the run stopped with an instability error (or gave no answer)
+  std::string note;
+};
+
+std::vector<Point> g_points;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// ---- 1a: impact restitution ----
+double clipped_restitution(double h) {
+  const double s = std::sqrt(1.0 - h * h);
+  const double phase = M_PI - std::atan2(2.0 * h * s, 1.0 - 2.0 * h * h);
+  return -std::exp(-h * phase / s) * (std::cos(phase) - h / s * std::sin(phase));
+}
+
+void impact_study() {
+  const double r = 0.0175, h = 0.8, v0 = 1.0;
+  ContactParams law = paper_contact_law();
+  law.friction = 0.0;
+  law.tangential_stiffness = 0.0;
+  WorldSettings probe;
+  probe.gravity.setZero();
+  World p(probe, ContactLawTable(1, law));
+  p.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  BodyDesc d;
+  d.radius = r;
+  d.position = Vec3(0, 0, r + 1e-7);
+  d.velocity = Vec3(0, 0, -v0);
+  (void)p.bodies().add(d);
+  (void)p.prepare();
+  const double auto_dt = p.dt();
+  const double want = clipped_restitution(h);
+  for (double m : {0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0}) {
+    const double dt = m * auto_dt;
+    WorldSettings s = probe;
+    s.time_step.fixed_s = dt;
+    s.time_step.allow_above_critical = true;
+    World w(s, ContactLawTable(1, law));
+    w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+    (void)w.bodies().add(d);
+    (void)w.prepare();
+    const auto t0 = Clock::now();
+    bool touched = false, failed = false;
+    for (int i = 0; i < 1000000; ++i) {
+      if (!w.step()) {
+        failed = true;
+        break;
+      }
+      const bool pushing = w.bodies().force[0].squaredNorm() > 0.0;
+      if (pushing) touched = true;
+      if (touched && !pushing) break;
+    }
+    const double e = w.bodies().velocity[0].z() / v0;
+    g_points.push_back({"impact h=0.8", "restitution", dt, m, seconds_since(t0),
+                        std::abs(e / want - 1.0), failed || !(e > 0.0), ""});
+  }
+}
+
+// ---- 1b: free precession ----
+void precession_study() {
+  for (RotationMethod method : {RotationMethod::kQuaternion, RotationMethod::kPostureMatrix}) {
+    for (double dt : {1e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2}) {
+      WorldSettings s;
+      s.gravity.setZero();
+      s.time_step.fixed_s = dt;
+      s.time_step.allow_above_critical = true;
+      s.rotation = method;
+      World w(s, ContactLawTable());
+      BodyDesc c;
+      c.shape = Shape::kCylinder;
+      c.kind = BodyKind::kStructure;
+      c.radius = 0.0075;
+      c.half_length = 0.05;
+      c.density = 7850;
+      c.angular_velocity = Vec3(60, 0, 12);
+      (void)w.bodies().add(c);
+      if (!w.prepare()) continue;
+      BodyStore& b = w.bodies();
+      const Vec3 l0 = b.angular_momentum[0];
+      const Vec3 lhat = l0.normalized();
+      const Vec3 e1 = any_orthogonal(lhat), e2 = lhat.cross(e1);
+      auto angle = [&]() { return std::atan2(b.axis[0].dot(e2), b.axis[0].dot(e1)); };
+      double phase = angle(), total = 0.0;
+      const auto t0 = Clock::now();
+      bool failed = false;
+      const long steps = std::lround(1.0 / dt);
+      for (long i = 0; i < steps; ++i) {
+        if (!w.step()) {
+          failed = true;
+          break;
+        }
+        double dphi = angle() - phase;
+        dphi -= 2.0 * M_PI * std::nearbyint(dphi / (2.0 * M_PI));
+        total += dphi;
+        phase = angle();
+      }
+      const double want = l0.norm() / b.inertia_body[0].y();
+      const double got = total / w.time();
+      const char* name = method == RotationMethod::kQuaternion ? "precession quaternion"
+                                                               : "precession posture matrix";
+      g_points.push_back({name, "precession", dt, dt / 1e-4, seconds_since(t0),
+                          std::abs(got / want - 1.0), failed || !std::isfinite(got), ""});
+    }
+  }
+}
+
+// ---- 2: the flume ----
+CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick) {
+  CaseSettings c = paper_flume_case();
+  c.flume.length_m = 1.8;
+  c.dam.upstream_face_x_m = 1.5;
+  c.dam.rigid = rigid;
+  c.boulders.count = quick ? 120 : 300;
+  c.boulders.release_distance_m = 0.9;
+  c.flow.deposit_drag_factor = 0.1;  // calibrated like cases/flume-1-40.json
+  for (ContactParams* p :
+       {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
+    p->rolling_friction = 0.1;
+  c.numerics.rotation = method;
+  c.numerics.time_step_s = dt;
+  c.numerics.allow_above_critical = true;
+  c.numerics.threads = 1;
+  c.output.end_time_s = quick ? 1.2 : 2.5;
+  return c;
+}
+
+struct FlumeRun {
+  bool failed = false;
+  std::string error;
+  double wall = 0, peak = 0, plateau = 0, dt = 0, auto_dt = 0;
+};
+
+FlumeRun run_flume(bool rigid, RotationMethod method, double dt, bool quick) {
+  FlumeRun out;
+  CaseSettings c = study_case(rigid, method, dt, quick);
+  auto scene = build_case(c);
+  if (!scene) {
+    out.failed = true;
+    out.error = scene.error().to_string();
+    return out;
+  }
+  World& w = *scene->world;
+  out.dt = w.dt();
+  struct Keep : Observer {
+    LoadHistory h;
+    void on_sample(const Sample& s) override { h.add(s); }
+  } keep;
+  keep.h = LoadHistory(rigid ? MeasuredLoad::kContact : MeasuredLoad::kLoadCell);
+  RunOptions ro;
+  ro.end_time_s = c.output.end_time_s;
+  ro.sample_interval_s = 0.005;
+  const auto t0 = Clock::now();
+  const Status st = w.run(ro, &keep);
+  out.wall = seconds_since(t0);
+  if (!st) {
+    out.failed = true;
+    out.error = st.error().message;
+    return out;
+  }
+  // peak, and the plateau as the mean over the last 40 % of the run
+  for (const LoadPoint& p : keep.h.points()) out.peak = std::max(out.peak, keep.h.measured(p));
+  double n = 0, sum = 0;
+  for (const LoadPoint& p : keep.h.points())
+    if (p.t_s >= 0.6 * c.output.end_time_s) {
+      sum += keep.h.measured(p);
+      ++n;
+    }
+  out.plateau = n > 0 ? sum / n : 0.0;
+  return out;
+}
+
+void flume_study(bool quick) {
+  for (bool rigid : {false, true}) {
+    // the automatic step of this model
+    CaseSettings probe = study_case(rigid, RotationMethod::kQuaternion, 0.0, quick);
+    auto ps = build_case(probe);
+    if (!ps) {
+      std::fprintf(stderr, "%s\n", ps.error().to_string().c_str());
+      return;
+    }
+    const double auto_dt = ps->world->dt();
+    ps.value().world.reset();
+    for (RotationMethod method : {RotationMethod::kQuaternion, RotationMethod::kPostureMatrix}) {
+      const std::string name =
+          std::string("flume ") + (rigid ? "rigid" : "flexible") + " " +
+          (method == RotationMethod::kQuaternion ? "quaternion" : "posture matrix");
+      const FlumeRun ref = run_flume(rigid, method, 1e-6, quick);
+      std::printf("%s: dt 1e-06 (paper) wall %.1f s peak %.2f plateau %.2f%s\n", name.c_str(),
+                  ref.wall, ref.peak, ref.plateau, ref.failed ? " FAILED" : "");
+      std::fflush(stdout);
+      g_points.push_back(
+          {name, "peak", 1e-6, 1e-6 / auto_dt, ref.wall, 0.0, ref.failed, "reference"});
+      g_points.push_back(
+          {name, "plateau", 1e-6, 1e-6 / auto_dt, ref.wall, 0.0, ref.failed, "reference"});
+      const std::vector<double> multiples = rigid ? std::vector<double>{1, 2, 3, 4, 5, 6, 8, 12}
+                                                  : std::vector<double>{1, 1.2, 1.35, 1.5, 2};
+      for (double m : multiples) {
+        const FlumeRun r = run_flume(rigid, method, m * auto_dt, quick);
+        const double ep = r.failed ? 0.0 : std::abs(r.peak / ref.peak - 1.0);
+        const double eq = r.failed ? 0.0 : std::abs(r.plateau / ref.plateau - 1.0);
+        std::printf(
+            "%s: dt %.3g (%.2f x auto) wall %.1f s peak %.2f (%.1f %%) plateau %.2f (%.1f "
+            "%%)%s%s\n",
+            name.c_str(), m * auto_dt, m, r.wall, r.peak, 100 * ep, r.plateau, 100 * eq,
+            r.failed ? " FAILED: " : "", r.error.substr(0, 90).c_str());
+        std::fflush(stdout);
+        g_points.push_back({name, "peak", m * auto_dt, m, r.wall, ep, r.failed, ""});
+        g_points.push_back({name, "plateau", m * auto_dt, m, r.wall, eq, r.failed, ""});
+        if (r.failed) break;
+      }
+    }
+  }
+}
+
+// ---- the chart: error against wall time, log-log, one panel per metric ----
+void chart(const std::string& path) {
+  const bool png = path.size() > 4 && path.substr(path.size() - 4) == ".png";
+  const double W = 1400, H = 900;
+  cairo_surface_t* s = png ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, 1400, 900)
+                           : cairo_svg_surface_create(path.c_str(), W, H);
+  cairo_t* cr = cairo_create(s);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  const char* metrics[] = {"peak", "plateau", "restitution", "precession"};
+  const double colours[][3] = {
+      {0.1, 0.3, 0.8}, {0.85, 0.2, 0.2}, {0.2, 0.6, 0.25}, {0.6, 0.3, 0.7}, {0.2, 0.2, 0.2}};
+  for (int k = 0; k < 4; ++k) {
+    const double ox = 90 + (k % 2) * 690, oy = 60 + (k / 2) * 420, pw = 560, ph = 320;
+    std::vector<std::string> series;
+    for (const Point& p : g_points)
+      if (p.metric == metrics[k] &&
+          std::find(series.begin(), series.end(), p.series) == series.end())
+        series.push_back(p.series);
+    double xmin = 1e300, xmax = -1e300;
+    for (const Point& p : g_points)
+      if (p.metric == metrics[k]) {
+        xmin = std::min(xmin, std::max(p.wall_s, 1e-4));
+        xmax = std::max(xmax, std::max(p.wall_s, 1e-4));
+      }
+    if (!(xmax > xmin)) continue;
+    const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
+    const double ly0 = -6, ly1 = 1;  // relative error 1e-6 .. 10; below the floor: drawn at it
+    auto X = [&](double v) {
+      return ox + (std::log10(std::max(v, 1e-4)) - lx0) / (lx1 - lx0) * pw;
+    };
+    auto Y = [&](double e) {
+      const double l = std::clamp(std::log10(std::max(e, 1e-6)), ly0, ly1);
+      return oy + ph - (l - ly0) / (ly1 - ly0) * ph;
+    };
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1);
+    cairo_rectangle(cr, ox, oy, pw, ph);
+    cairo_stroke(cr);
+    cairo_set_font_size(cr, 12);
+    char buf[64];
+    for (double l = ly0; l <= ly1; l += 1) {
+      std::snprintf(buf, sizeof(buf), "1e%+.0f", l);
+      cairo_move_to(cr, ox - 45, Y(std::pow(10, l)) + 4);
+      cairo_show_text(cr, buf);
+    }
+    for (double l = lx0; l <= lx1; l += 1) {
+      std::snprintf(buf, sizeof(buf), "%g s", std::pow(10, l));
+      cairo_move_to(cr, X(std::pow(10, l)) - 15, oy + ph + 16);
+      cairo_show_text(cr, buf);
+    }
+    cairo_set_font_size(cr, 15);
+    std::snprintf(buf, sizeof(buf), "%s: relative error against wall time", metrics[k]);
+    cairo_move_to(cr, ox, oy - 10);
+    cairo_show_text(cr, buf);
+    for (std::size_t si = 0; si < series.size(); ++si) {
+      const double* col = colours[si % 5];
+      cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+      bool first = true;
+      for (const Point& p : g_points) {
+        if (p.metric != metrics[k] || p.series != series[si]) continue;
+        const double x = X(p.wall_s), y = p.failed ? oy + 8 : Y(p.error);
+        if (p.failed) {  // where the method breaks: an x at the top of the panel
+          cairo_move_to(cr, x - 6, y - 6);
+          cairo_line_to(cr, x + 6, y + 6);
+          cairo_move_to(cr, x + 6, y - 6);
+          cairo_line_to(cr, x - 6, y + 6);
+          cairo_set_line_width(cr, 2.5);
+          cairo_stroke(cr);
+          continue;
+        }
+        cairo_arc(cr, x, y, 4, 0, 2 * M_PI);
+        cairo_fill(cr);
+        cairo_set_font_size(cr, 10);
+        std::snprintf(buf, sizeof(buf), "%.3g", p.dt);
+        cairo_move_to(cr, x + 5, y - 5);
+        cairo_show_text(cr, buf);
+        (void)first;
+        first = false;
+      }
+      cairo_set_font_size(cr, 12);
+      cairo_move_to(cr, ox + 10, oy + ph + 34 + 15 * static_cast<double>(si));
+      cairo_show_text(cr, ("o " + series[si]).c_str());
+    }
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_font_size(cr, 13);
+  cairo_move_to(cr, 90, H - 12);
+  cairo_show_text(cr,
+                  "labels: time step [s]; x at the top: the run failed (instability stop); "
+                  "errors below 1e-6 drawn at 1e-6; flume errors against the same model at 1e-6 s");
+  cairo_destroy(cr);
+  if (png) cairo_surface_write_to_png(s, path.c_str());
+  cairo_surface_finish(s);
+  cairo_surface_destroy(s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string out = argc > 1 ? argv[1] : ".";
+  const bool quick = argc > 2 && std::string(argv[2]) == "--quick";
+  impact_study();
+  precession_study();
+  flume_study(quick);
+  std::ofstream csv(out + "/speed_accuracy.csv");
+  csv << "series,metric,dt_s,multiple_of_auto,wall_s,relative_error,failed,note\n";
+  for (const Point& p : g_points)
+    csv << '"' << p.series << "\"," << p.metric << ',' << p.dt << ',' << p.multiple << ','
+        << p.wall_s << ',' << p.error << ',' << (p.failed ? 1 : 0) << ',' << p.note << '\n';
+  chart(out + "/speed-accuracy.svg");
+  chart(out + "/speed-accuracy.png");
+  std::printf("wrote %s/speed_accuracy.csv and speed-accuracy.svg/.png\n", out.c_str());
+  return 0;
+}

@@ -247,3 +247,45 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
 }
 
 }  // namespace sabodem::cli
+
+namespace sabodem::cli {
+
+std::string member_plot_from_results(const std::string& dir, const std::string& title,
+                                     PlotSpec* out) {
+  std::ifstream in(dir + "/members.csv");
+  if (!in) return "cannot read " + dir + "/members.csv";
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> head = split(line);
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  const std::size_t ct = col("t_s"), cn = col("name"), ck = col("kind"), cc = col("contact_n");
+  std::map<std::string, PlotSeries> by_member;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> v = split(line);
+    if (v.size() < head.size() || v[ck] != "upstream_column") continue;
+    PlotSeries& s = by_member[v[cn]];
+    s.label = v[cn] + " (Eq. 20)";
+    s.t.push_back(std::stod(v[ct]));
+    s.y.push_back(std::stod(v[cc]));
+  }
+  if (by_member.empty()) return "no upstream columns in " + dir + "/members.csv";
+  const double colours[][3] = {{0.1, 0.3, 0.8}, {0.85, 0.2, 0.2}, {0.2, 0.6, 0.25},
+                               {0.6, 0.3, 0.7}, {0.9, 0.55, 0.1}, {0.2, 0.2, 0.2}};
+  out->title = title;
+  out->y_label = "load on the member [N]";
+  out->design_load = 0.0;
+  out->series.clear();
+  std::size_t k = 0;
+  for (auto& [name, s] : by_member) {
+    s.r = colours[k % 6][0];
+    s.g = colours[k % 6][1];
+    s.b = colours[k % 6][2];
+    out->series.push_back(s);
+    ++k;
+  }
+  return "";
+}
+
+}  // namespace sabodem::cli

@@ -33,5 +33,9 @@ std::string write_plot(const PlotSpec& spec, const std::string& path);
 // Reads loads.csv (and loads_band.csv when present) from a results folder into a plot spec.
 std::string plot_from_results(const std::string& dir, const std::string& title, double design_load,
                               PlotSpec* out);
+// Reads members.csv: the boulder load (Eq. 20) on each upstream column over time.
+std::string member_plot_from_results(const std::string& dir, const std::string& title,
+                                     PlotSpec* out);
+
 
 }  // namespace sabodem::cli

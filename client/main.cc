@@ -378,6 +378,12 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
     if (std::string e = write_plot(spec, dir + "/loads.png"); !e.empty()) return fail(kError, e);
     if (std::string e = write_plot(spec, dir + "/loads.svg"); !e.empty()) return fail(kError, e);
   }
+  PlotSpec members;
+  if (member_plot_from_results(dir, job.name() + " (" + id + "): upstream columns", &members)
+          .empty()) {
+    if (std::string e = write_plot(members, dir + "/members.png"); !e.empty()) return fail(kError, e);
+  }
+
   const v1::Summary& s = job.summary();
   if (g.output == "json") {
     std::cout << json_of(s) << "\n";

@@ -8,8 +8,8 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
-  # the design-office plot example, and a pseudo-terminal for the live view
-  python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib tmux
+  # the design-office plot example, and openssl to make the TLS test's certificate
+  python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -193,6 +193,32 @@ class Cli(unittest.TestCase):
         with open(png, "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 
+    def test_tls_and_token_and_the_listening_rule(self):
+        cert, key = os.path.join(self.tmp, "cert.pem"), os.path.join(self.tmp, "key.pem")
+        subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", key,
+                        "-out", cert, "-days", "1", "-subj", "/CN=localhost",
+                        "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1"],
+                       check=True, capture_output=True)
+        token = os.path.join(self.tmp, "token")
+        open(token, "w").write("t0ken\n")
+        port = lib.free_port()
+        # not loopback, no TLS, no token: the server refuses to start and says what to do
+        p = subprocess.run([lib.SERVER, "--listen", f"0.0.0.0:{port}", "--data-dir", self.tmp],
+                           capture_output=True, text=True, timeout=30)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--insecure", p.stderr)
+        srv = lib.Server(extra=["--tls-cert", cert, "--tls-key", key, "--token-file", token])
+        srv.start()
+        try:
+            rc, out, err = cli("--tls-ca", cert, "--token-file", token, "list", server=f"localhost:{srv.port}")
+            self.assertEqual(rc, 0, err)
+            rc, _, err = cli("--tls-ca", cert, "list", server=f"localhost:{srv.port}")
+            self.assertEqual(rc, 10, err)  # TLS but no token
+            rc, _, err = cli("--token-file", token, "list", server=f"localhost:{srv.port}")
+            self.assertEqual(rc, 7, err)   # plaintext against a TLS server: no connection
+        finally:
+            srv.stop()
+
     def test_json_output_for_scripts(self):
         rc, out, err = cli("--output", "json", "validate", self.case, data_dir=f"{self.tmp}/d")
         self.assertEqual(rc, 0, err)

@@ -54,10 +54,10 @@ class Server:
         return f"127.0.0.1:{self.port}"
 
     def start(self):
-        log = open(os.path.join(self.data_dir, "server.log"), "ab")
+        self.log = open(os.path.join(self.data_dir, "server.log"), "ab")
         self.proc = subprocess.Popen(
             [SERVER, "--listen", self.address, "--data-dir", self.data_dir] + self.extra,
-            stdout=log, stderr=log)
+            stdout=self.log, stderr=self.log)
         deadline = time.time() + 20
         while time.time() < deadline:
             try:
@@ -75,6 +75,9 @@ class Server:
                 self.proc.send_signal(sig)
             self.proc.wait(timeout=30)
         self.proc = None
+        if getattr(self, "log", None):
+            self.log.close()
+            self.log = None
 
     def __enter__(self):
         return self.start()

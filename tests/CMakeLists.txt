@@ -28,6 +28,7 @@ sabodem_test(engine_unit unit
   SOURCES
     unit/engine_unit_test.cc
     unit/dam_unit_test.cc
+    unit/flow_unit_test.cc
   LIBS sabodem_engine)
 
 # Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).

@@ -112,7 +112,15 @@ double WaterFlow::depth_at(double x) const {
   return s_.depth_m;
 }
 
+double WaterFlow::surface_slope_at(double x) const {
+  if (!g_.has_dam) return 0.0;
+  const double start = state_.trapping_start_x_m;
+  if (x <= start || x >= g_.dam_face_x_m) return 0.0;
+  return (state_.damming_depth_m - s_.depth_m) / (g_.dam_face_x_m - start);
+}
+
 double WaterFlow::velocity_at(double x, double d) const {
+
   const double h = depth_at(x);
   d = std::clamp(d, 0.0, h);
   if (h <= s_.depth_m * (1.0 + 1e-12)) return surface_ * (1.0 - 0.2 * d / s_.depth_m);  // Eq. 11
@@ -182,6 +190,7 @@ void WaterFlow::begin_step(const BodyStore& b, double t, double) {
   }
   state_.drag_approach_n = state_.drag_trapping_n = state_.drag_captured_n = 0.0;
   state_.drag_structure_n = state_.buoyancy_n = 0.0;
+  state_.buoyancy_x_n = state_.drag_boulders_x_n = 0.0;
 }
 
 void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size_t end) {
@@ -190,7 +199,8 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
   const double half_rho_cd = 0.5 * rho * s_.drag_coefficient;
   const double front = state_.front_x_m;
   const double hc = critical_depth();
-  const Vec3 up = -g_.down;
+  const double g_normal = -g_.gravity * g_.down.z();  // g cos(theta), pressing into the bed
+
   const double trap_start = state_.trapping_start_x_m;
   const double trap_end = g_.dam_face_x_m + g_.dam_depth_m;
   // the diagnostics below: structure sums come from the structure's range, boulder sums from the
@@ -241,9 +251,19 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
     const Vec3 drag = factor * half_rho_cd * area * rel.norm() * rel;
     b.force[i] += drag;
     if (s_.buoyancy) {
-      b.force[i] += rho * volume * g_.gravity * up;
-      if (boulder) state_.buoyancy_n += rho * volume * g_.gravity;
+      // The pressure of open-channel flow is hydrostatic normal to the bed, p = rho g cos(theta)
+      // (eta - z), eta the surface: its force on the body is rho g cos(theta) V (-d eta/dx, 0, 1).
+      // Along the bed it pushes only where the surface rises (towards the dam); in uniform flow
+      // there is none (a still pond's horizontal surface would give the whole -g direction).
+      const double lift = rho * volume * g_normal;
+      b.force[i] += lift * Vec3(-surface_slope_at(x.x()), 0.0, 1.0);
+      if (boulder) {
+        state_.buoyancy_n += lift;
+        state_.buoyancy_x_n -= lift * surface_slope_at(x.x());
+      }
     }
+
+    if (boulder) state_.drag_boulders_x_n += drag.x();
     if (!boulder) {
       state_.drag_structure_n += drag.x();
     } else if (captured) {

@@ -18,6 +18,9 @@
 //    per boulder and update, only in supercritical flow: local depth <= h_c = cbrt((h0 U)^2 / g).
 //  water front: the water arrives with the debris; it starts at the release point and advances at
 //    U0 (the experiment's "initial position of water is 3.5 m far from the dam").
+//  buoyancy: the hydrostatic pressure of the flow (normal to the bed), with the push the rising
+//    surface of the trapping domain adds along the bed.
+
 #pragma once
 
 #include <cstdint>
@@ -88,6 +91,9 @@ struct FlowState {
   double drag_captured_n = 0.0;   // captured boulders (after deposit_drag_factor)
   double drag_structure_n = 0.0;  // the dam's members
   double buoyancy_n = 0.0;        // on boulders, magnitude
+  double buoyancy_x_n = 0.0;      // on boulders, along the bed (the rising surface's push)
+  double drag_boulders_x_n = 0.0;  // all drag on boulders along the bed
+
 };
 
 class WaterFlow : public BodyForceField {
@@ -102,6 +108,8 @@ class WaterFlow : public BodyForceField {
   double surface_velocity() const { return surface_; }  // U
   double critical_depth() const;                        // h_c
   double depth_at(double x) const;                      // local flow depth
+  double surface_slope_at(double x) const;              // d(depth)/dx: the surface's rise
+
   // Velocity along the bed at depth d below the local surface, at x.
   double velocity_at(double x, double depth_below_surface) const;
   // Eq. 12-13 and 15-17 for a given h' (pure).

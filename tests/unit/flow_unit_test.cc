@@ -1,0 +1,89 @@
+// The water flow model's pieces against the paper's equations (docs/flow-model.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/flow/water_flow.h"
+#include "tests/support/scenes.h"
+
+namespace sabodem::testing {
+namespace {
+
+WaterFlow paper_flow() {
+  FlowSettings s;  // U0 2.0 m/s, h0 0.10 m, C_D 0.49
+  FlowGeometry g;
+  const double th = deg_to_rad(11.4);
+  g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
+  g.dam_face_x_m = 4.2;
+  g.clear_gap_m = 0.07;
+  return WaterFlow(s, g, 1);
+}
+
+TEST(WaterFlow, ApproachProfileCarriesTheDischarge) {
+  const WaterFlow f = paper_flow();
+  EXPECT_NEAR(f.surface_velocity(), 2.0 / 0.9, 1e-12);
+  // Eq. 11 integrated over the depth gives U0 h0
+  double q = 0.0;
+  const int n = 1000;
+  for (int i = 0; i < n; ++i) q += f.velocity_at(1.0, (i + 0.5) * 0.1 / n) * 0.1 / n;
+  EXPECT_NEAR(q, 2.0 * 0.1, 1e-9);
+  EXPECT_NEAR(f.velocity_at(1.0, 0.1), 0.8 * f.surface_velocity(), 1e-12);  // at the bed
+}
+
+TEST(WaterFlow, TrappingProfileIsTheApproachOneAtTheApproachDepthAndSolvesEq17) {
+  const WaterFlow f = paper_flow();
+  double ub, a, b;
+  f.profile_for(0.1, ub, a, b);  // h' = h0: Eq. 18 is Eq. 11
+  EXPECT_NEAR(ub, f.surface_velocity(), 1e-12);
+  EXPECT_NEAR(a, 0.8, 1e-12);
+  EXPECT_NEAR(b, 1.0, 1e-12);
+  f.profile_for(0.26, ub, a, b);
+  const double r = 0.1 / 0.26, gamma = a - 0.8;
+  EXPECT_NEAR(b, 1.0 - 2.0 * gamma, 1e-12);                       // Eq. 16
+  EXPECT_NEAR(gamma, (1.0 - r) * (0.8 + b) / 3.0, 1e-12);          // Eq. 17, beta on both sides
+  EXPECT_NEAR(ub, r * f.surface_velocity(), 1e-12);                 // Eq. 13
+}
+
+TEST(WaterFlow, DamDepthFollowsEq12) {
+  const WaterFlow f = paper_flow();
+  EXPECT_EQ(f.dam_depth_for(0.1), 0.1);
+  EXPECT_EQ(f.dam_depth_for(0.2), 0.1);
+  EXPECT_NEAR(f.dam_depth_for(0.85), (0.26 - 0.1) / 1.3 * 0.65 + 0.1, 1e-12);
+  EXPECT_EQ(f.dam_depth_for(1.5), 0.26);
+  EXPECT_EQ(f.dam_depth_for(9.0), 0.26);
+  // h_c = cbrt((h0 U)^2 / g)
+  EXPECT_NEAR(f.critical_depth(), std::cbrt(std::pow(0.1 * 2.0 / 0.9, 2) / 9.81), 1e-12);
+}
+
+TEST(WaterFlow, SubmergedCapGeometry) {
+  const double r = 0.02;
+  EXPECT_NEAR(submerged_cap_area(r, 2 * r), kPi * r * r, 1e-15);
+  EXPECT_NEAR(submerged_cap_area(r, r), 0.5 * kPi * r * r, 1e-15);
+  EXPECT_NEAR(submerged_cap_volume(r, 2 * r), 4.0 / 3.0 * kPi * r * r * r, 1e-18);
+  EXPECT_NEAR(submerged_cap_volume(r, r), 2.0 / 3.0 * kPi * r * r * r, 1e-18);
+  EXPECT_EQ(submerged_cap_area(r, 0.0), 0.0);
+}
+
+TEST(WaterFlow, BuoyancyIsHydrostaticNormalToTheBedInUniformFlow) {
+  FlowSettings s;
+  s.mean_velocity_mps = 0.0;  // still water of the approach depth: no drag, only pressure
+  s.advancing_front = false;
+  s.turbulence = false;
+  FlowGeometry g;
+  const double th = deg_to_rad(11.4);
+  g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
+  g.has_dam = false;
+  WaterFlow f(s, g, 1);
+  World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+  const double r = 0.017;
+  add_sphere(w, Vec3(1.0, 0.0, 0.05), r);  // centre 5 cm above the bed: under water
+  BodyStore& b = w.bodies();
+  f.begin_step(b, 0.0, 1e-6);
+  f.apply(b, 0.0, 1e-6, 0, b.size());
+  const double v = 4.0 / 3.0 * kPi * r * r * r;
+  EXPECT_NEAR(b.force[0].z(), 1000.0 * v * 9.81 * std::cos(th), 1e-12);
+  EXPECT_NEAR(b.force[0].x(), 0.0, 1e-15);  // no push along the bed
+}
+
+}  // namespace
+}  // namespace sabodem::testing

@@ -35,8 +35,8 @@ std::string json(const google::protobuf::Message& m) {
 }
 }  // namespace
 
-LiveView::LiveView(ViewMode mode, double design_load, bool hung)
-    : mode_(mode), design_(design_load), hung_(hung) {}
+LiveView::LiveView(ViewMode mode, double design_load, std::string measured_by)
+    : mode_(mode), design_(design_load), measured_(std::move(measured_by)) {}
 
 void LiveView::on_job(const v1::Job& job) {
   {
@@ -57,7 +57,9 @@ void LiveView::on_samples(const v1::LoadBatch& batch) {
     for (const v1::LoadSample& s : batch.samples()) {
       if (s.ensemble_member() != 0) continue;
       t_.push_back(s.t_s());
-      load_.push_back(hung_ ? s.load_cell_n() : s.load_total_n());
+      load_.push_back(measured_ == "eq20"   ? s.load_contact_n()
+                      : measured_ == "eq23" ? s.load_total_n()
+                                            : s.load_cell_n());
     }
   }
   if (mode_ == ViewMode::kJson) {
@@ -127,7 +129,8 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
                 std::string(static_cast<std::size_t>(std::max(1, plot_w - 8)), ' ') + axis);
   char legend[128];
   std::snprintf(legend, sizeof(legend), "         * %s    - - design load (Eq. 24) %.1f N",
-                hung_ ? "load cell" : "Eq. 23", design_);
+                measured_ == "eq20" ? "Eq. 20" : measured_ == "eq23" ? "Eq. 23" : "load cell",
+                design_);
   out.push_back(legend);
   return out;
 }

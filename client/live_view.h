@@ -17,7 +17,8 @@ enum class ViewMode { kTerminal, kPlain, kJson };
 
 class LiveView {
  public:
-  LiveView(ViewMode mode, double design_load, bool hung);
+  // measured_by: "load_cell", "eq23" or "eq20" (RunEstimate.measured_by): the load charted
+  LiveView(ViewMode mode, double design_load, std::string measured_by);
   void on_job(const v1::Job& job);
   void on_samples(const v1::LoadBatch& batch);
   void finish();
@@ -30,7 +31,7 @@ class LiveView {
 
   ViewMode mode_;
   double design_;
-  bool hung_;
+  std::string measured_;
   mutable std::mutex mu_;
   v1::Job job_;
   std::vector<double> t_, load_;

@@ -104,6 +104,13 @@ void print_violations(const v1::ValidateCaseResponse& r) {
 }
 
 // ---- validate ----
+grpc::Status get_job(Connection& c, const std::string& id, v1::Job* job) {
+  v1::GetJobRequest req;
+  req.set_id(id);
+  auto ctx = c.context(30);
+  return c.stub().GetJob(ctx.get(), req, job);
+}
+
 int cmd_validate(Connection& c, const Globals& g, const std::string& path) {
   v1::ValidateCaseRequest req;
   std::string text, err;
@@ -160,15 +167,9 @@ int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on
                   : (g.plain || !isatty(STDERR_FILENO)) ? ViewMode::kPlain
                                                         : ViewMode::kTerminal;
   v1::Job job;
-  {
-    v1::GetJobRequest req;
-    req.set_id(id);
-    auto ctx = c.context(30);
-    const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
-    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
-  }
-  const bool hung = true;
-  LiveView view(mode, job.estimate().design_load_n(), hung);
+  if (const grpc::Status st = get_job(c, id, &job); !st.ok())
+    return fail(exit_code_for(st), explain(st, c.where()));
+  LiveView view(mode, job.estimate().design_load_n(), job.estimate().measured_by());
   view.on_job(job);
   std::int64_t next_seq = 0;
   std::atomic<bool> loads_done{false};
@@ -328,13 +329,8 @@ int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on
 // ---- fetch ----
 int fetch(Connection& c, const Globals& g, const std::string& id, const std::string& out_dir) {
   v1::Job job;
-  {
-    v1::GetJobRequest req;
-    req.set_id(id);
-    auto ctx = c.context(30);
-    const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
-    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
-  }
+  if (const grpc::Status st = get_job(c, id, &job); !st.ok())
+    return fail(exit_code_for(st), explain(st, c.where()));
   if (job.state() != v1::SUCCEEDED)
     return fail(state_exit(job.state()) == kOk ? kError : state_exit(job.state()),
                 "job " + id + " is " + v1::JobState_Name(job.state()) +
@@ -408,12 +404,9 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
 }
 
 int cmd_status(Connection& c, const Globals& g, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_id(id);
   v1::Job job;
-  auto ctx = c.context(30);
-  const grpc::Status st = c.stub().GetJob(ctx.get(), req, &job);
-  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  if (const grpc::Status st = get_job(c, id, &job); !st.ok())
+    return fail(exit_code_for(st), explain(st, c.where()));
   if (g.output == "json") {
     std::cout << json_of(job) << "\n";
     return kOk;

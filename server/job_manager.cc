@@ -212,7 +212,11 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_fluid_force_n(scene.info.design.fluid_force_n);
   est->set_design_convention(scene.info.design.convention);
   est->set_ensemble_members(members);
+  est->set_measured_by(!c.has_dam || c.dam.rigid                ? "eq20"
+                       : c.dam.support == DamSupport::kHung ? "load_cell"
+                                                            : "eq23");
 }
+
 
 JobManager::JobManager(JobStore& store, ServerLimits limits, int workers)
     : store_(store), limits_(limits), workers_(std::max(1, workers)) {}

@@ -41,7 +41,7 @@ struct DamSettings {
   double wall_thickness_m = 0.0;                        // 0: a solid rod (the wooden model)
   FrameMaterial material{9.0e9, 0.6e9, 450.0, 50.0e6};  // wood (hinoki), bending strength 50 MPa
   int column_elements = 10;
-  int beam_elements = 3;
+  int beam_elements = 2;  // with 10 per column: 120 cylinders, the paper's 119 (Table 1)
   double damping_ratio = 0.05;
   DamSupport support = DamSupport::kHung;
   bool rigid = false;  // every element fixed, no connect springs: Eq. 20 only (studies)

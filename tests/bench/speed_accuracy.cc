@@ -153,7 +153,7 @@ CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick
   c.flow.deposit_drag_factor = 0.1;  // calibrated like cases/flume-1-40.json
   for (ContactParams* p :
        {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
-    p->rolling_friction = 0.1;
+    p->rolling_friction = 0.5;  // as cases/flume-1-40.json
   c.numerics.rotation = method;
   c.numerics.time_step_s = dt;
   c.numerics.allow_above_critical = true;

@@ -1,0 +1,79 @@
+#!/usr/bin/python3
+"""The calibration scan behind docs/validation.md.
+
+Runs cases/flume-1-40.json with the two calibration parameters it names changed, one run per
+(deposit_drag_factor, rolling_friction) pair, through the `sabodem` binary (in-process server,
+so exactly the code path of the README's first command), and prints a Markdown table of the
+summary figures. Everything else in the case is left as shipped.
+
+  /usr/bin/python3 tests/validation/calibration_scan.py --sabodem build/client/sabodem \
+      --out /tmp/scan 1.0:0 0.1:0.3 0.1:0.4 0.1:0.5 0.3:0.5 1.0:0.5
+
+Each run takes as long as the shipped case (minutes); runs go one after the other. Standard
+library only, so Debian's /usr/bin/python3 runs it without extra packages.
+"""
+import argparse
+import json
+import pathlib
+import subprocess
+import sys
+
+
+def main() -> int:
+    here = pathlib.Path(__file__).resolve().parents[2]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    ap.add_argument("points", nargs="+", help="deposit_drag_factor:rolling_friction pairs")
+    ap.add_argument("--sabodem", default=str(here / "build/client/sabodem"))
+    ap.add_argument("--case", default=str(here / "cases/flume-1-40.json"))
+    ap.add_argument("--out", default="/tmp/sabodem-calibration")
+    ap.add_argument("--end-time", type=float, default=None, help="override output.end_time_s")
+    args = ap.parse_args()
+
+    base = json.loads(pathlib.Path(args.case).read_text())
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for point in args.points:
+        try:
+            f_text, mu_text = point.split(":")
+            f, mu = float(f_text), float(mu_text)
+        except ValueError:
+            print(f"calibration_scan: point '{point}' is not F:MU (e.g. 0.1:0.5)", file=sys.stderr)
+            return 2
+        case = json.loads(json.dumps(base))
+        case["name"] = f"calibration-f{f:g}-mur{mu:g}"
+        case["flow"]["deposit_drag_factor"] = f
+        for params in case["contact"].values():
+            params["rolling_friction"] = mu
+        if args.end_time is not None:
+            case["output"]["end_time_s"] = args.end_time
+        case_path = out / f"{case['name']}.json"
+        case_path.write_text(json.dumps(case, indent=1))
+        result = out / case["name"]
+        run = subprocess.run(
+            [args.sabodem, "--plain", "--data-dir", str(out / "store"), "run", str(case_path),
+             "--out", str(result)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if run.returncode != 0:
+            rows.append((f, mu, None, run.stderr.strip().splitlines()[-1:]))
+            continue
+        summary = json.loads((result / "summary.json").read_text())
+        rows.append((f, mu, summary, None))
+        print(f"f={f:g} mu_r={mu:g}: plateau {summary['plateau_load_n']:.1f} N", file=sys.stderr,
+              flush=True)
+
+    print("| deposit drag factor | rolling friction | front (s) | front + 1 s (N) | peak (N) "
+          "| plateau (N) | Eq. 20 | Eq. 21 | Eq. 23 | plateau / design |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for f, mu, s, err in rows:
+        if s is None:
+            print(f"| {f:g} | {mu:g} | failed: {' '.join(err)} |||||||")
+            continue
+        m = s["plateau_by_method_n"]
+        print(f"| {f:g} | {mu:g} | {s['front_arrival_s']:.2f} | {s['load_at_front_plus_1s_n']:.1f} "
+              f"| {s['peak_load_n']:.1f} | {s['plateau_load_n']:.1f} | {m['eq20']:.1f} "
+              f"| {m['eq21']:.1f} | {m['eq23']:.1f} | {s['design_ratio']:.2f} |")
+    return 0 if all(s is not None for _, _, s, _ in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

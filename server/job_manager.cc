@@ -212,11 +212,10 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_fluid_force_n(scene.info.design.fluid_force_n);
   est->set_design_convention(scene.info.design.convention);
   est->set_ensemble_members(members);
-  est->set_measured_by(!c.has_dam || c.dam.rigid                ? "eq20"
+  est->set_measured_by(!c.has_dam || c.dam.rigid            ? "eq20"
                        : c.dam.support == DamSupport::kHung ? "load_cell"
                                                             : "eq23");
 }
-
 
 JobManager::JobManager(JobStore& store, ServerLimits limits, int workers)
     : store_(store), limits_(limits), workers_(std::max(1, workers)) {}
@@ -433,6 +432,15 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   for (int m = 0; m < members; ++m) {
     CaseSettings s = e->settings;
     s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
+    // The engine's second thread hands work back every step (tens of microseconds): when more
+    // step threads than cores run, a descheduled helper stalls each step for a whole time
+    // slice, and two 2-thread jobs on 2 cores measured several times slower than two 1-thread
+    // jobs. So "automatic" means one thread per job when the workers share the cores. Results
+    // do not depend on it (bitwise identical for 1 and 2 threads).
+    if (s.numerics.threads == 0 && workers_ > 1 &&
+        static_cast<int>(std::thread::hardware_concurrency()) < 2 * workers_)
+      s.numerics.threads = 1;
+
     auto scene = build_case(s);
     if (!scene) {
       finish(e, v1::FAILED, scene.error().to_string());

@@ -55,11 +55,15 @@ void LiveView::on_samples(const v1::LoadBatch& batch) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (const v1::LoadSample& s : batch.samples()) {
+      const double load = measured_ == "eq20"   ? s.load_contact_n()
+                          : measured_ == "eq23" ? s.load_total_n()
+                                                : s.load_cell_n();
+      // the progress line follows the member that runs; the chart keeps the first member's
+      // history (an ensemble's band comes with the results)
+      latest_load_ = load;
       if (s.ensemble_member() != 0) continue;
       t_.push_back(s.t_s());
-      load_.push_back(measured_ == "eq20"   ? s.load_contact_n()
-                      : measured_ == "eq23" ? s.load_total_n()
-                                            : s.load_cell_n());
+      load_.push_back(load);
     }
   }
   if (mode_ == ViewMode::kJson) {
@@ -78,7 +82,8 @@ std::string LiveView::progress_line() const {
   std::string bar(static_cast<std::size_t>(fill), '#');
   bar += std::string(static_cast<std::size_t>(width - fill), '.');
   char buf[256];
-  const double load = load_.empty() ? 0.0 : load_.back();
+  const double load = latest_load_;
+
   // the state first: a narrow terminal cuts the end of the line, never the state
   std::snprintf(buf, sizeof(buf),
                 "%-9s [%s] %5.1f%%  t %6.3f/%.2f s  %6.0f steps/s  ETA %-6s %7.2f N",
@@ -129,7 +134,9 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
                 std::string(static_cast<std::size_t>(std::max(1, plot_w - 8)), ' ') + axis);
   char legend[128];
   std::snprintf(legend, sizeof(legend), "         * %s    - - design load (Eq. 24) %.1f N",
-                measured_ == "eq20" ? "Eq. 20" : measured_ == "eq23" ? "Eq. 23" : "load cell",
+                measured_ == "eq20"   ? "Eq. 20"
+                : measured_ == "eq23" ? "Eq. 23"
+                                      : "load cell",
                 design_);
   out.push_back(legend);
   return out;

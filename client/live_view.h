@@ -35,6 +35,8 @@ class LiveView {
   mutable std::mutex mu_;
   v1::Job job_;
   std::vector<double> t_, load_;
+  double latest_load_ = 0.0;  // the newest sample's, of whichever ensemble member runs
+
   int drawn_lines_ = 0;
   double last_render_ = -1e9;
   double last_plain_ = -1e9;

@@ -1,14 +1,23 @@
 // The paper's case, cases/flume-1-40.json, against what the paper reports for its experiment
 // (Fig. 16, Section 4.4): load above 20 N within 1 s of the front's arrival, a plateau of about
-// 45 N (+-15 %), and about 1.3 times the design load of Eq. 24. Label `validation`: it runs the
-// whole case (about 8 minutes on 2 cores), so the default test run leaves it out:
+// 45 N (+-15 %), and about 1.3 times the design load of Eq. 24.
+//
+// One run is one realisation of a granular jam: the plateau of seeds 1, 2, 3 differs by a
+// factor of two (docs/validation.md). So the test runs the ensemble of
+// cases/flume-1-40-ensemble.json (its member count, seeds seed .. seed + N - 1), the members side
+// by side on one thread each, and judges the ensemble mean. Label `validation`: about 25 minutes
+// on 2 cores, so the default test run leaves it out:
 //   ctest --test-dir build -L validation --output-on-failure
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
@@ -17,8 +26,97 @@
 namespace sabodem::testing {
 namespace {
 
-TEST(Validation, PaperFlumeCaseMatchesTheExperiment) {
-  std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40.json");
+// The force balance of the boulders along the flume (x): what pushes them (gravity, the water's
+// buoyancy and drag) against what holds them (bed, walls, back wall, dam by Eq. 20), as means
+// over the plateau window. It says where the load comes from.
+struct Balance {
+  double t = 0, gravity = 0, buoyancy = 0, drag = 0, drag_captured = 0, bed = 0, walls = 0,
+         back = 0, dam = 0;
+};
+
+struct MemberResult {
+  std::string error;  // empty when the run succeeded
+  LoadSummary summary;
+  Balance plateau_balance;
+  double design_n = 0.0, wall_s = 0.0;
+  long long steps = 0;
+};
+
+MemberResult run_member(CaseSettings settings) {
+  MemberResult out;
+  auto scene = build_case(settings);
+  if (!scene) {
+    out.error = scene.error().to_string();
+    return out;
+  }
+  World& w = *scene->world;
+  if (scene->flow == nullptr || w.planes().size() != 4) {
+    out.error = "the case has no water flow or not the flume's 4 planes";
+    return out;
+  }
+  struct Keep : Observer {
+    LoadHistory h{MeasuredLoad::kLoadCell};
+    const World* w = nullptr;
+    const WaterFlow* flow = nullptr;
+    std::vector<Balance> balance;
+    void on_sample(const Sample& s) override {
+      h.add(s);
+      const BodyStore& b = w->bodies();
+      double gx = 0.0;
+      for (std::size_t i = b.boulder_begin(); i < b.size(); ++i)
+        gx += b.mass[i] * w->settings().gravity.x();
+      const auto& pl = w->contact_loads().plane;  // bed, left wall, right wall, back wall
+      const FlowState& f = flow->state();
+      balance.push_back({s.time_s, gx, f.buoyancy_x_n, f.drag_boulders_x_n, f.drag_captured_n,
+                         pl[0].x(), pl[1].x() + pl[2].x(), pl[3].x(), s.loads.contact_n});
+    }
+  } keep;
+  keep.w = &w;
+  keep.flow = scene->flow;
+  RunOptions ro;
+  ro.end_time_s = settings.output.end_time_s;
+  ro.sample_interval_s = settings.output.sample_interval_s;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status st = w.run(ro, &keep);
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!st) {
+    out.error = st.error().to_string();
+    return out;
+  }
+  out.summary = keep.h.summary();
+  out.design_n = scene->info.design.sediment_load_n;
+  out.steps = static_cast<long long>(w.steps());
+  Balance& m = out.plateau_balance;
+  int n = 0;
+  for (const Balance& b : keep.balance) {
+    if (b.t < out.summary.front_arrival_s + 3.0 || b.t > out.summary.front_arrival_s + 5.0)
+      continue;
+    m.gravity += b.gravity, m.buoyancy += b.buoyancy, m.drag += b.drag;
+    m.drag_captured += b.drag_captured, m.bed += b.bed, m.walls += b.walls, m.back += b.back;
+    m.dam += b.dam;
+    ++n;
+  }
+  for (double* v :
+       {&m.gravity, &m.buoyancy, &m.drag, &m.drag_captured, &m.bed, &m.walls, &m.back, &m.dam})
+    *v /= std::max(n, 1);
+  return out;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+double sd_of(const std::vector<double>& v) {
+  const double m = mean_of(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return v.size() < 2 ? 0.0 : std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
+  std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40-ensemble.json");
   ASSERT_TRUE(in);
   std::stringstream text;
   text << in.rdbuf();
@@ -27,34 +125,65 @@ TEST(Validation, PaperFlumeCaseMatchesTheExperiment) {
   CaseSettings settings;
   const auto violations = server::validate(*proto, &settings);
   ASSERT_TRUE(violations.empty()) << violations[0].field << ": " << violations[0].description;
-  auto scene = build_case(settings);
-  ASSERT_TRUE(scene.ok()) << scene.error().to_string();
-  World& w = *scene->world;
-  struct Keep : Observer {
-    LoadHistory h{MeasuredLoad::kLoadCell};
-    void on_sample(const Sample& s) override { h.add(s); }
-  } keep;
-  RunOptions ro;
-  ro.end_time_s = settings.output.end_time_s;
-  ro.sample_interval_s = settings.output.sample_interval_s;
-  const auto t0 = std::chrono::steady_clock::now();
-  const Status st = w.run(ro, &keep);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_TRUE(st.ok()) << st.error().to_string();
-  const LoadSummary s = keep.h.summary();
-  const double design = scene->info.design.sediment_load_n;
+  const int members = proto->ensemble().has_members() ? proto->ensemble().members() : 1;
+
+  // members side by side, at most one per core (or SABODEM_VALIDATION_JOBS at once)
+  std::vector<MemberResult> results(static_cast<std::size_t>(members));
+  int jobs = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (const char* env = std::getenv("SABODEM_VALIDATION_JOBS")) jobs = std::max(1, std::atoi(env));
+  for (int first = 0; first < members; first += jobs) {
+    std::vector<std::thread> pool;
+    for (int m = first; m < std::min(members, first + jobs); ++m) {
+      CaseSettings s = settings;
+      s.seed = settings.seed + static_cast<std::uint64_t>(m);
+      s.numerics.threads = 1;  // the members share the cores (results do not depend on it)
+      pool.emplace_back([&results, m, s] { results[static_cast<std::size_t>(m)] = run_member(s); });
+    }
+    for (std::thread& t : pool) t.join();
+  }
+
+  std::vector<double> front, plus1, peak, plateau, eq20, eq21, eq23;
+  for (int m = 0; m < members; ++m) {
+    const MemberResult& r = results[static_cast<std::size_t>(m)];
+    ASSERT_TRUE(r.error.empty()) << "member " << m << ": " << r.error;
+    const LoadSummary& s = r.summary;
+    const Balance& b = r.plateau_balance;
+    const double residual = b.gravity + b.buoyancy + b.drag - b.bed - b.walls - b.back - b.dam;
+    std::printf(
+        "member %d (seed %llu): front %.3f s; front + 1 s %.2f N; peak %.2f N at %.3f s; plateau "
+        "%.2f N (Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f); %lld steps in %.0f s\n"
+        "  force balance along the flume, plateau mean [N]: gravity %.1f, buoyancy %.1f, drag "
+        "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
+        "(Eq. 20) %.1f | residual %.1f\n",
+        m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
+        s.front_arrival_s, s.load_at_front_plus_1s_n, s.peak_load_n, s.peak_time_s,
+        s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n,
+        s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured,
+        b.bed, b.walls, b.back, b.dam, residual);
+    EXPECT_TRUE(s.front_arrived) << "member " << m;
+    EXPECT_TRUE(s.plateau_complete) << "member " << m << ": output.end_time_s < front + 5 s";
+    // in the quasi-steady plateau the boulders barely accelerate as a whole: what pushes them is
+    // what holds them, to a few per cent of their weight along the bed
+    EXPECT_LT(std::abs(residual), 0.05 * b.gravity) << "member " << m;
+    front.push_back(s.front_arrival_s);
+    plus1.push_back(s.load_at_front_plus_1s_n);
+    peak.push_back(s.peak_load_n);
+    plateau.push_back(s.plateau_load_n);
+    eq20.push_back(s.plateau_contact_n);
+    eq21.push_back(s.plateau_shear_n);
+    eq23.push_back(s.plateau_total_n);
+  }
+  const double design = results[0].design_n;
   std::printf(
-      "front %.3f s; load at front + 1 s %.2f N; peak %.2f N; plateau %.2f N (sd %.2f); "
-      "Eq.20 %.2f Eq.21 %.2f Eq.23 %.2f load cell %.2f; design %.2f N, ratio %.2f; "
-      "%lld steps of %.3g s in %.0f s\n",
-      s.front_arrival_s, s.load_at_front_plus_1s_n, s.peak_load_n, s.plateau_load_n, s.plateau_sd_n,
-      s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n, s.plateau_load_cell_n, design,
-      s.plateau_load_n / design, static_cast<long long>(w.steps()), w.dt(), wall);
-  ASSERT_TRUE(s.front_arrived);
-  ASSERT_TRUE(s.plateau_complete);
-  EXPECT_GT(s.load_at_front_plus_1s_n, 20.0);
-  EXPECT_NEAR(s.plateau_load_n, 45.0, 0.15 * 45.0);
-  EXPECT_NEAR(s.plateau_load_n / design, 1.3, 0.2);
+      "ensemble of %d: front %.3f +- %.3f s; front + 1 s %.1f +- %.1f N; peak %.1f +- %.1f N; "
+      "plateau %.1f +- %.1f N (Eq.20 %.1f, Eq.21 %.1f, Eq.23 %.1f); design %.2f N; ratio %.2f\n",
+      members, mean_of(front), sd_of(front), mean_of(plus1), sd_of(plus1), mean_of(peak),
+      sd_of(peak), mean_of(plateau), sd_of(plateau), mean_of(eq20), mean_of(eq21), mean_of(eq23),
+      design, mean_of(plateau) / design);
+  // the paper's figures (Fig. 16, Section 4.4)
+  EXPECT_GT(mean_of(plus1), 20.0);
+  EXPECT_NEAR(mean_of(plateau), 45.0, 0.15 * 45.0);
+  EXPECT_NEAR(mean_of(plateau) / design, 1.3, 0.2);
   EXPECT_NEAR(design, 34.0, 0.1 * 34.0);  // the paper's 34 N, our stated C_e convention
 }
 

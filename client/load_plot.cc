@@ -242,7 +242,11 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
       mean.sd.push_back(std::stod(v[bs]));
     }
     out->series.back() = mean;
+    // the other curves are one realisation: say which
+    for (std::size_t i = 0; i + 1 < out->series.size(); ++i)
+      out->series[i].label += ", first member";
   }
+
   return "";
 }
 

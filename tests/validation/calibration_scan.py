@@ -27,6 +27,9 @@ def main() -> int:
     ap.add_argument("--case", default=str(here / "cases/flume-1-40.json"))
     ap.add_argument("--out", default="/tmp/sabodem-calibration")
     ap.add_argument("--end-time", type=float, default=None, help="override output.end_time_s")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="numerics.threads (1 lets two scans share a 2-core machine)")
+
     args = ap.parse_args()
 
     base = json.loads(pathlib.Path(args.case).read_text())
@@ -45,7 +48,10 @@ def main() -> int:
         case["flow"]["deposit_drag_factor"] = f
         for params in case["contact"].values():
             params["rolling_friction"] = mu
+        if args.threads is not None:
+            case.setdefault("numerics", {})["threads"] = args.threads
         if args.end_time is not None:
+
             case["output"]["end_time_s"] = args.end_time
         case_path = out / f"{case['name']}.json"
         case_path.write_text(json.dumps(case, indent=1))

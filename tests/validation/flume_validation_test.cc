@@ -5,11 +5,13 @@
 // One run is one realisation of a granular jam: the plateau of seeds 1, 2, 3 differs by a
 // factor of two (docs/validation.md). So the test runs the ensemble of
 // cases/flume-1-40-ensemble.json (its member count, seeds seed .. seed + N - 1), the members side
-// by side on one thread each, and judges the ensemble mean. Label `validation`: about 25 minutes
-// on 2 cores, so the default test run leaves it out:
+// by side on one thread each, and judges the ensemble mean (SABODEM_VALIDATION_MEMBERS and
+// SABODEM_VALIDATION_JOBS choose how many members and how many at once). Label `validation`: about
+// 25 minutes on 2 cores, so the default test run leaves it out:
 //   ctest --test-dir build -L validation --output-on-failure
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -125,7 +127,10 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
   CaseSettings settings;
   const auto violations = server::validate(*proto, &settings);
   ASSERT_TRUE(violations.empty()) << violations[0].field << ": " << violations[0].description;
-  const int members = proto->ensemble().has_members() ? proto->ensemble().members() : 1;
+  int members = proto->ensemble().has_members() ? proto->ensemble().members() : 1;
+  // SABODEM_VALIDATION_MEMBERS=1: the first member only (a quick look at one realisation)
+  if (const char* env = std::getenv("SABODEM_VALIDATION_MEMBERS"))
+    members = std::clamp(std::atoi(env), 1, members);
 
   // members side by side, at most one per core (or SABODEM_VALIDATION_JOBS at once)
   std::vector<MemberResult> results(static_cast<std::size_t>(members));

@@ -12,8 +12,9 @@ TEST(DamBuilder, DefaultModelCountsAndGeometry) {
   DamSettings ds;
   auto r = build_dam(w, ds);
   ASSERT_TRUE(r.ok()) << r.error().to_string();
-  // 8 columns x 10 elements, 2 levels x (2 faces x 3 beams + 4 struts) x 3 elements
-  EXPECT_EQ(r->frame.cylinders, 8u * 10u + 2u * (6u + 4u) * 3u);
+  // 8 columns x 10 elements, 2 levels x (2 faces x 3 beams + 4 struts) x 2 elements = 120
+  // (the paper's model: 119)
+  EXPECT_EQ(r->frame.cylinders, 8u * 10u + 2u * (6u + 4u) * 2u);
   EXPECT_EQ(r->frame.spheres, 8u);  // one joint sphere on each column top, as in the paper
   EXPECT_EQ(r->frame.load_cell_springs, 8u);
   EXPECT_EQ(r->frame.support_springs, 0u);

@@ -37,5 +37,4 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
 std::string member_plot_from_results(const std::string& dir, const std::string& title,
                                      PlotSpec* out);
 
-
 }  // namespace sabodem::cli

@@ -377,7 +377,8 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
   PlotSpec members;
   if (member_plot_from_results(dir, job.name() + " (" + id + "): upstream columns", &members)
           .empty()) {
-    if (std::string e = write_plot(members, dir + "/members.png"); !e.empty()) return fail(kError, e);
+    if (std::string e = write_plot(members, dir + "/members.png"); !e.empty())
+      return fail(kError, e);
   }
 
   const v1::Summary& s = job.summary();

@@ -120,7 +120,6 @@ double WaterFlow::surface_slope_at(double x) const {
 }
 
 double WaterFlow::velocity_at(double x, double d) const {
-
   const double h = depth_at(x);
   d = std::clamp(d, 0.0, h);
   if (h <= s_.depth_m * (1.0 + 1e-12)) return surface_ * (1.0 - 0.2 * d / s_.depth_m);  // Eq. 11

@@ -86,14 +86,13 @@ struct FlowState {
   std::size_t captured = 0;
 
   // where the water pushes, along the bed, at the last step [N] (diagnostics)
-  double drag_approach_n = 0.0;   // boulders upstream of the trapping domain
-  double drag_trapping_n = 0.0;   // boulders in the trapping domain, not captured
-  double drag_captured_n = 0.0;   // captured boulders (after deposit_drag_factor)
-  double drag_structure_n = 0.0;  // the dam's members
-  double buoyancy_n = 0.0;        // on boulders, magnitude
-  double buoyancy_x_n = 0.0;      // on boulders, along the bed (the rising surface's push)
+  double drag_approach_n = 0.0;    // boulders upstream of the trapping domain
+  double drag_trapping_n = 0.0;    // boulders in the trapping domain, not captured
+  double drag_captured_n = 0.0;    // captured boulders (after deposit_drag_factor)
+  double drag_structure_n = 0.0;   // the dam's members
+  double buoyancy_n = 0.0;         // on boulders, magnitude
+  double buoyancy_x_n = 0.0;       // on boulders, along the bed (the rising surface's push)
   double drag_boulders_x_n = 0.0;  // all drag on boulders along the bed
-
 };
 
 class WaterFlow : public BodyForceField {

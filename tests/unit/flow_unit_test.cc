@@ -39,9 +39,9 @@ TEST(WaterFlow, TrappingProfileIsTheApproachOneAtTheApproachDepthAndSolvesEq17) 
   EXPECT_NEAR(b, 1.0, 1e-12);
   f.profile_for(0.26, ub, a, b);
   const double r = 0.1 / 0.26, gamma = a - 0.8;
-  EXPECT_NEAR(b, 1.0 - 2.0 * gamma, 1e-12);                       // Eq. 16
-  EXPECT_NEAR(gamma, (1.0 - r) * (0.8 + b) / 3.0, 1e-12);          // Eq. 17, beta on both sides
-  EXPECT_NEAR(ub, r * f.surface_velocity(), 1e-12);                 // Eq. 13
+  EXPECT_NEAR(b, 1.0 - 2.0 * gamma, 1e-12);                // Eq. 16
+  EXPECT_NEAR(gamma, (1.0 - r) * (0.8 + b) / 3.0, 1e-12);  // Eq. 17, beta on both sides
+  EXPECT_NEAR(ub, r * f.surface_velocity(), 1e-12);        // Eq. 13
 }
 
 TEST(WaterFlow, DamDepthFollowsEq12) {

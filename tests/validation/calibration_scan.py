@@ -27,6 +27,7 @@ def main() -> int:
     ap.add_argument("--case", default=str(here / "cases/flume-1-40.json"))
     ap.add_argument("--out", default="/tmp/sabodem-calibration")
     ap.add_argument("--end-time", type=float, default=None, help="override output.end_time_s")
+    ap.add_argument("--seed", type=int, default=None, help="override seed (one realisation each)")
     ap.add_argument("--threads", type=int, default=None,
                     help="numerics.threads (1 lets two scans share a 2-core machine)")
 
@@ -45,6 +46,9 @@ def main() -> int:
             return 2
         case = json.loads(json.dumps(base))
         case["name"] = f"calibration-f{f:g}-mur{mu:g}"
+        if args.seed is not None:
+            case["seed"] = args.seed
+            case["name"] += f"-seed{args.seed}"
         case["flow"]["deposit_drag_factor"] = f
         for params in case["contact"].values():
             params["rolling_friction"] = mu

@@ -434,9 +434,10 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
     // The engine's second thread hands work back every step (tens of microseconds): when more
     // step threads than cores run, a descheduled helper stalls each step for a whole time
-    // slice, and two 2-thread jobs on 2 cores measured several times slower than two 1-thread
-    // jobs. So "automatic" means one thread per job when the workers share the cores. Results
-    // do not depend on it (bitwise identical for 1 and 2 threads).
+    // slice: the paper's case on 2 threads beside a 1-thread job on 2 cores had not finished
+    // after 23 min; alone it takes 9.5 min, and on 1 thread beside another job about 11. So
+    // "automatic" means one thread per job when the workers share the cores. Results do not
+    // depend on it (bitwise identical for 1 and 2 threads).
     if (s.numerics.threads == 0 && workers_ > 1 &&
         static_cast<int>(std::thread::hardware_concurrency()) < 2 * workers_)
       s.numerics.threads = 1;

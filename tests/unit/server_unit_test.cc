@@ -1,11 +1,14 @@
 // Server pieces: the record log survives a torn tail and refuses corrupt records; the case
 // mapping gives defaults for absent fields, keeps present zeros, and round-trips; the shipped
-// case files are valid.
+// case files are valid, and the ensemble case is the paper's case with members.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include <google/protobuf/util/message_differencer.h>
 
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
@@ -94,18 +97,40 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   EXPECT_EQ(server::case_to_json(server::to_proto(back)), server::case_to_json(p));
 }
 
+Result<v1::Case> read_shipped_case(const std::string& name) {
+  std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/" + name);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return server::parse_case_json(ss.str());
+}
+
 TEST(CaseMapping, ShippedCasesAreValid) {
-  for (const char* name : {"flume-1-40.json", "demo-dam.json"}) {
-    std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/" + name);
-    ASSERT_TRUE(in) << name;
-    std::stringstream ss;
-    ss << in.rdbuf();
-    auto c = server::parse_case_json(ss.str());
+  for (const char* name : {"flume-1-40.json", "flume-1-40-ensemble.json", "demo-dam.json"}) {
+    auto c = read_shipped_case(name);
     ASSERT_TRUE(c.ok()) << name << ": " << c.error().to_string();
     const auto v = server::validate(*c, nullptr);
     EXPECT_TRUE(v.empty()) << name << ": "
                            << (v.empty() ? "" : v[0].field + ": " + v[0].description);
   }
+}
+
+// The ensemble case is the paper's case with members (and one thread per member): any other
+// difference is drift between two files that docs/validation.md treats as one case.
+TEST(CaseMapping, EnsembleCaseIsThePaperCaseWithMembers) {
+  auto single = read_shipped_case("flume-1-40.json");
+  auto ensemble = read_shipped_case("flume-1-40-ensemble.json");
+  ASSERT_TRUE(single.ok() && ensemble.ok());
+  EXPECT_GT(ensemble->ensemble().members(), 1);
+  for (v1::Case* c : {&single.value(), &ensemble.value()}) {
+    c->clear_name();
+    c->clear_ensemble();
+    c->mutable_numerics()->clear_threads();
+    if (c->numerics().ByteSizeLong() == 0) c->clear_numerics();
+  }
+  std::string diff;
+  google::protobuf::util::MessageDifferencer d;
+  d.ReportDifferencesToString(&diff);
+  EXPECT_TRUE(d.Compare(*single, *ensemble)) << diff;
 }
 
 TEST(CaseMapping, ErrorsConvertToGrpcStatusOnce) {

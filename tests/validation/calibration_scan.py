@@ -13,6 +13,7 @@ Each run takes as long as the shipped case (minutes); runs go one after the othe
 library only, so Debian's /usr/bin/python3 runs it without extra packages.
 """
 import argparse
+import copy
 import json
 import pathlib
 import subprocess
@@ -44,7 +45,7 @@ def main() -> int:
         except ValueError:
             print(f"calibration_scan: point '{point}' is not F:MU (e.g. 0.1:0.5)", file=sys.stderr)
             return 2
-        case = json.loads(json.dumps(base))
+        case = copy.deepcopy(base)
         case["name"] = f"calibration-f{f:g}-mur{mu:g}"
         if args.seed is not None:
             case["seed"] = args.seed

@@ -15,6 +15,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
 import numpy as np  # noqa: E402
 import vtk  # noqa: E402
 from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -51,7 +52,6 @@ def main() -> int:
             print(f"{x0:9.2f}  {sel.sum():5d}  {(p[sel, 2] + r[sel]).max():.3f}")
     fig, ax = plt.subplots(figsize=(12, 3.2), dpi=100)
     # true-size discs (a side view: boulders across the width overlap)
-    from matplotlib.collections import PatchCollection
     discs = PatchCollection([plt.Circle((x, z), rad) for x, z, rad in zip(p[:, 0], p[:, 2], r)],
                             cmap="viridis", alpha=0.6)
     discs.set_array(speed)

@@ -24,6 +24,8 @@ add_library(sabodem_engine
   flow/water_flow.cc
   scene/case_builder.cc
   scene/design_load.cc
+  scene/boulder_feed.cc
+
 )
 target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)

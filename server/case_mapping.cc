@@ -128,6 +128,8 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(b, release_distance_m, s.boulders.release_distance_m);
   TAKE(b, lattice_spacing_factor, s.boulders.lattice_spacing_factor);
   TAKE(b, initial_velocity_mps, s.boulders.initial_velocity_mps);
+  TAKE(b, supply_duration_s, s.boulders.supply_duration_s);
+  TAKE(b, supply_height_m, s.boulders.supply_height_m);
 
   const v1::Flow& w = c.flow();
   FlowSettings& fl = s.flow;
@@ -234,6 +236,9 @@ v1::Case to_proto(const CaseSettings& s) {
   b->set_release_distance_m(s.boulders.release_distance_m);
   b->set_lattice_spacing_factor(s.boulders.lattice_spacing_factor);
   b->set_initial_velocity_mps(s.boulders.initial_velocity_mps);
+  b->set_supply_duration_s(s.boulders.supply_duration_s);
+  b->set_supply_height_m(s.boulders.supply_height_m);
+
   v1::Flow* w = c.mutable_flow();
   const FlowSettings& fl = s.flow;
   w->set_enabled(fl.enabled);

@@ -29,7 +29,9 @@ sabodem_test(engine_unit unit
     unit/engine_unit_test.cc
     unit/dam_unit_test.cc
     unit/flow_unit_test.cc
+    unit/boulder_feed_unit_test.cc
   LIBS sabodem_engine)
+
 
 # Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).
 add_executable(bench_engine bench/bench_engine.cc bench/chute_scene.cc)

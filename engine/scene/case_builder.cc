@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/core/random.h"
+#include "engine/scene/boulder_feed.h"
 
 namespace sabodem {
 namespace {
@@ -55,6 +56,28 @@ PileLayout pile_layout(const CaseSettings& c) {
   p.rows = std::max(0, static_cast<int>(std::floor(p.release_x / p.pitch)));
   p.layers = std::max(0, static_cast<int>(std::floor(c.flume.wall_height_m / p.pitch)));
   return p;
+}
+
+// The fed supply's inlet: the channel's width, four largest diameters long, ending at the release
+// point, as deep as the flow (at least one diameter, at most the walls).
+BoulderFeedSettings feed_settings(const CaseSettings& c, double release_x) {
+  const BoulderSettings& b = c.boulders;
+  BoulderFeedSettings s;
+  s.count = static_cast<std::size_t>(b.count);
+  s.duration_s = b.supply_duration_s;
+  s.diameter_min_m = b.diameter_min_m;
+  s.diameter_max_m = b.diameter_max_m;
+  s.density = 1000.0 * b.specific_gravity;
+  s.material = kBoulderMaterial;
+  const double depth = b.supply_height_m > 0.0
+                           ? b.supply_height_m
+                           : (c.flow.enabled ? c.flow.depth_m : b.diameter_max_m);
+  const double height =
+      std::min(c.flume.wall_height_m, std::max(depth, 1.05 * b.diameter_max_m));
+  s.box_lo = Vec3(release_x - 4.0 * b.diameter_max_m, -0.5 * c.flume.width_m, 0.0);
+  s.box_hi = Vec3(release_x, 0.5 * c.flume.width_m, height);
+  s.velocity = Vec3(b.initial_velocity_mps, 0.0, 0.0);
+  return s;
 }
 
 }  // namespace
@@ -119,6 +142,14 @@ std::vector<Error> validate_case(const CaseSettings& c) {
          "boulders.lattice_spacing_factor", "must be in [1, 5]", b.lattice_spacing_factor);
   v.need(std::isfinite(b.initial_velocity_mps) && std::abs(b.initial_velocity_mps) <= 50.0,
          "boulders.initial_velocity_mps", "must be in [-50, 50]", b.initial_velocity_mps);
+  v.need(b.supply_duration_s >= 0.0 && b.supply_duration_s <= 3600.0,
+         "boulders.supply_duration_s", "must be 0 (a pile released at once) or in (0, 3600]",
+         b.supply_duration_s);
+  v.need(b.supply_height_m >= 0.0 && b.supply_height_m <= f.wall_height_m,
+         "boulders.supply_height_m",
+         "must be 0 (the flow depth) or in (0, flume.wall_height_m = " + num(f.wall_height_m) +
+             " m]",
+         b.supply_height_m);
   if (v.errors.empty() && b.count > 0) {
     const PileLayout p = pile_layout(c);
     if (p.release_x <= 0.0) {
@@ -126,7 +157,7 @@ std::vector<Error> validate_case(const CaseSettings& c) {
                                         "the release point must lie inside the flume: at most " +
                                             num(c.has_dam ? c.dam.upstream_face_x_m : f.length_m) +
                                             " m, got " + num(b.release_distance_m)));
-    } else if (p.capacity() < static_cast<std::size_t>(b.count)) {
+    } else if (!b.fed() && p.capacity() < static_cast<std::size_t>(b.count)) {
       v.errors.push_back(Error::invalid(
           "boulders.count", "must fit in the pile upstream of the release point (room for " +
                                 std::to_string(p.capacity()) + " boulders of " +
@@ -224,7 +255,9 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.threads = c.numerics.threads;
 
   const PileLayout pile = pile_layout(c);
-  const double back = std::min(0.0, pile.release_x - pile.rows * pile.pitch);
+  const BoulderFeedSettings feed = feed_settings(c, pile.release_x);
+  const double back = c.boulders.fed() ? std::min(0.0, feed.box_lo.x())
+                                       : std::min(0.0, pile.release_x - pile.rows * pile.pitch);
   ws.remove_outside = true;
   ws.domain.lo = Vec3(back - 0.1, -0.5 * f.width_m - 0.05, -0.2);
   ws.domain.hi = Vec3(f.length_m, 0.5 * f.width_m + 0.05, f.wall_height_m + 1.0);
@@ -280,9 +313,10 @@ Result<Scene> build_case(const CaseSettings& c) {
   const BoulderSettings& b = c.boulders;
   const double rho = 1000.0 * b.specific_gravity;
   int placed = 0;
-  for (int layer = 0; layer < pile.layers && placed < b.count; ++layer)
-    for (int row = 0; row < pile.rows && placed < b.count; ++row)
-      for (int col = 0; col < pile.per_row && placed < b.count; ++col) {
+  const int pile_count = b.fed() ? 0 : b.count;
+  for (int layer = 0; layer < pile.layers && placed < pile_count; ++layer)
+    for (int row = 0; row < pile.rows && placed < pile_count; ++row)
+      for (int col = 0; col < pile.per_row && placed < pile_count; ++col) {
         BodyDesc bd;
         bd.kind = BodyKind::kBoulder;
         bd.material = kBoulderMaterial;
@@ -305,6 +339,12 @@ Result<Scene> build_case(const CaseSettings& c) {
   info.release_x_m = pile.release_x;
   info.pile_back_x_m = back;
   info.pile_capacity = pile.capacity();
+  if (b.fed() && b.count > 0) {
+    w.add_boulder_source(std::make_unique<BoulderFeed>(feed, c.seed));
+    info.boulders = feed.count;
+    info.pile_back_x_m = feed.box_lo.x();
+    info.pile_height_m = feed.box_hi.z();
+  }
 
   if (c.flow.enabled) {
     FlowGeometry g;

@@ -31,7 +31,15 @@ struct BoulderSettings {
   double release_distance_m = 3.5;
   double lattice_spacing_factor = 1.05;  // lattice pitch / largest diameter
   double initial_velocity_mps = 0.0;     // along the bed, at release
+  // 0: all boulders start at rest-lattice places in a pile upstream of the release point and go
+  // at once (one surge). > 0: they are fed instead, evenly over this many seconds, through an
+  // inlet box just upstream of the release point (the channel's width, four largest diameters
+  // long, supply_height_m deep), moving at initial_velocity_mps.
+  double supply_duration_s = 0.0;
+  double supply_height_m = 0.0;  // 0: the flow depth (flow.depth_m), at least one diameter
+  bool fed() const { return supply_duration_s > 0.0; }
 };
+
 
 // Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
 struct ContactSettings {

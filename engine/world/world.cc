@@ -14,6 +14,28 @@ void World::add_force_field(std::unique_ptr<BodyForceField> field) {
   fields_.push_back(std::move(field));
 }
 
+void World::add_boulder_source(std::unique_ptr<BoulderSource> source) {
+  sources_.push_back(std::move(source));
+}
+
+Status World::supply_boulders() {
+  for (auto& src : sources_) {
+    if (src->remaining() == 0) continue;
+    supplied_.clear();
+    src->emit(bodies_, time_, supplied_);
+    for (const BodyDesc& d : supplied_) {
+      auto id = bodies_.add(d);
+      if (!id) return id.error();
+      // the energy budget counts what a boulder brings in as energy put in
+      const double e = bodies_.kinetic_energy(bodies_.size() - 1);
+      kinetic_ += e;
+      energy_in_ += e;
+    }
+    // a new body has no candidate pairs yet: the size check in step() rebuilds the lists
+  }
+  return {};
+}
+
 Status World::prepare() {
   if (!(settings_.broad_phase.skin > 0.0))
     return Error::invalid("numerics.skin_m",
@@ -24,7 +46,22 @@ Status World::prepare() {
   evaluator_.prepare(structure_, springs_, bodies_, settings_.gravity);
   contact_loads_.element.assign(bodies_.boulder_begin(), Vec3::Zero());
   contact_loads_.plane.assign(planes_.size(), Vec3::Zero());
-  auto rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
+  // Boulders a source will add later must be covered by the step chosen now: choose it over a
+  // copy of the store with each source's lightest boulder in it.
+  Result<TimeStepReport> rep = Error{ErrorCode::kInternal, "time step not chosen", ""};
+  if (sources_.empty()) {
+    rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
+  } else {
+    BodyStore with_sources = bodies_;
+    // twice: two of the lightest boulders can meet each other
+    for (const auto& src : sources_)
+      for (int copy = 0; copy < 2; ++copy) {
+        auto id = with_sources.add(src->lightest());
+        if (!id) return id.error();
+      }
+
+    rep = choose_time_step(with_sources, planes_, springs_, laws_, settings_.time_step);
+  }
   if (!rep) return rep.error();
   report_ = *rep;
   bodies_.sync_angular_momentum();
@@ -33,7 +70,8 @@ Status World::prepare() {
   energy_in_ = kinetic_;
   prepared_ = true;
   // two threads pay off when both halves of a step have work: a structure and boulders
-  const bool both = bodies_.boulder_begin() > 0 && bodies_.size() > bodies_.boulder_begin();
+  const bool both = bodies_.boulder_begin() > 0 &&
+                    (bodies_.size() > bodies_.boulder_begin() || !sources_.empty());
   const int threads = settings_.threads > 0
                           ? settings_.threads
                           : (std::thread::hardware_concurrency() >= 2 && both ? 2 : 1);
@@ -99,6 +137,10 @@ Status World::step() {
   const double dt = report_.dt_s;
   {
     StageProfile::Scope scope(profile_, Stage::kNeighbours);
+    if (!sources_.empty()) {
+      if (Status s = supply_boulders(); !s) return s;
+    }
+
     // the integrate pass of the previous step tracked how far bodies moved since the last build
     if (rebuild_due_ || grid_.reference_positions().size() != bodies_.size()) {
       if (Status s = rebuild_neighbours(); !s) return s;

@@ -1,5 +1,6 @@
 // The world owns a scene (bodies, planes, connect springs, force fields, structure metadata) and
 // advances it. One step, always in this order (docs/architecture.md):
+//   0. supply      boulder sources (an inlet feed) add the boulders due by now
 //   1. neighbours  rebuild the candidate pair lists if some body moved half the skin
 //                  (carrying the spring history over; boulders that left the domain are dropped)
 //   2. forces      body forces: gravity, applied loads, water flow; connect springs
@@ -27,6 +28,7 @@
 #include "engine/timestep/time_step.h"
 #include "engine/world/body_force_field.h"
 #include "engine/world/body_store.h"
+#include "engine/world/boulder_source.h"
 #include "engine/world/periodicity.h"
 #include "engine/world/plane.h"
 #include "engine/world/step_team.h"
@@ -94,6 +96,9 @@ class World {
   const WorldSettings& settings() const { return settings_; }
   WorldSettings& mutable_settings() { return settings_; }
   void add_force_field(std::unique_ptr<BodyForceField> field);
+  // before prepare(): the time step then also covers the source's lightest boulder
+  void add_boulder_source(std::unique_ptr<BoulderSource> source);
+  const std::vector<std::unique_ptr<BoulderSource>>& boulder_sources() const { return sources_; }
 
   // Call once the scene is built: builds the joint table, chooses and checks the time step.
   Status prepare();
@@ -120,6 +125,7 @@ class World {
 
  private:
   Status rebuild_neighbours();
+  Status supply_boulders();
   Status check_stability(const IntegrationStats& is) const;
   // the two halves of the force stage; each writes only to its own bodies
   void boulder_forces(double dt, ContactStats& stats);
@@ -132,6 +138,9 @@ class World {
   ConnectSprings springs_;
   Structure structure_;
   std::vector<std::unique_ptr<BodyForceField>> fields_;
+  std::vector<std::unique_ptr<BoulderSource>> sources_;
+  std::vector<BodyDesc> supplied_;  // scratch for the supply stage
+
   JointTable joints_;
   LoadEvaluator evaluator_;
   NeighbourGrid grid_;

@@ -67,7 +67,8 @@ void BoulderFeed::emit(const BodyStore& bodies, double t, std::vector<BodyDesc>&
     }
     if (!placed) return;  // the inlet is crowded: try again next step
     ++emitted_;
-    if (emitted_ < s_.count) next_radius_ = 0.5 * rng_.uniform(s_.diameter_min_m, s_.diameter_max_m);
+    if (emitted_ < s_.count)
+      next_radius_ = 0.5 * rng_.uniform(s_.diameter_min_m, s_.diameter_max_m);
   }
 }
 

@@ -72,8 +72,7 @@ BoulderFeedSettings feed_settings(const CaseSettings& c, double release_x) {
   const double depth = b.supply_height_m > 0.0
                            ? b.supply_height_m
                            : (c.flow.enabled ? c.flow.depth_m : b.diameter_max_m);
-  const double height =
-      std::min(c.flume.wall_height_m, std::max(depth, 1.05 * b.diameter_max_m));
+  const double height = std::min(c.flume.wall_height_m, std::max(depth, 1.05 * b.diameter_max_m));
   s.box_lo = Vec3(release_x - 4.0 * b.diameter_max_m, -0.5 * c.flume.width_m, 0.0);
   s.box_hi = Vec3(release_x, 0.5 * c.flume.width_m, height);
   s.velocity = Vec3(b.initial_velocity_mps, 0.0, 0.0);
@@ -142,14 +141,12 @@ std::vector<Error> validate_case(const CaseSettings& c) {
          "boulders.lattice_spacing_factor", "must be in [1, 5]", b.lattice_spacing_factor);
   v.need(std::isfinite(b.initial_velocity_mps) && std::abs(b.initial_velocity_mps) <= 50.0,
          "boulders.initial_velocity_mps", "must be in [-50, 50]", b.initial_velocity_mps);
-  v.need(b.supply_duration_s >= 0.0 && b.supply_duration_s <= 3600.0,
-         "boulders.supply_duration_s", "must be 0 (a pile released at once) or in (0, 3600]",
-         b.supply_duration_s);
-  v.need(b.supply_height_m >= 0.0 && b.supply_height_m <= f.wall_height_m,
-         "boulders.supply_height_m",
-         "must be 0 (the flow depth) or in (0, flume.wall_height_m = " + num(f.wall_height_m) +
-             " m]",
-         b.supply_height_m);
+  v.need(b.supply_duration_s >= 0.0 && b.supply_duration_s <= 3600.0, "boulders.supply_duration_s",
+         "must be 0 (a pile released at once) or in (0, 3600]", b.supply_duration_s);
+  v.need(
+      b.supply_height_m >= 0.0 && b.supply_height_m <= f.wall_height_m, "boulders.supply_height_m",
+      "must be 0 (the flow depth) or in (0, flume.wall_height_m = " + num(f.wall_height_m) + " m]",
+      b.supply_height_m);
   if (v.errors.empty() && b.count > 0) {
     const PileLayout p = pile_layout(c);
     if (p.release_x <= 0.0) {

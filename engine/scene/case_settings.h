@@ -40,7 +40,6 @@ struct BoulderSettings {
   bool fed() const { return supply_duration_s > 0.0; }
 };
 
-
 // Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
 struct ContactSettings {
   ContactParams boulder_boulder = paper_contact_law();

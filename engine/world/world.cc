@@ -27,7 +27,10 @@ Status World::supply_boulders() {
       auto id = bodies_.add(d);
       if (!id) return id.error();
       // the energy budget counts what a boulder brings in as energy put in
-      const double e = bodies_.kinetic_energy(bodies_.size() - 1);
+      const std::size_t i = bodies_.size() - 1;
+      momentum_supplied_ += bodies_.mass[i] * bodies_.velocity[i];
+      const double e = bodies_.kinetic_energy(i);
+
       kinetic_ += e;
       energy_in_ += e;
     }
@@ -94,6 +97,7 @@ Status World::rebuild_neighbours() {
       } else {
         ++removed_other_;
       }
+      momentum_removed_ += bodies_.mass[i] * bodies_.velocity[i];
       bodies_.remove_boulder(i);
     }
   }

@@ -122,6 +122,10 @@ class World {
   double kinetic_energy() const { return kinetic_; }
   std::size_t removed_downstream() const { return removed_downstream_; }
   std::size_t removed_other() const { return removed_other_; }
+  // Momentum boulders brought in (sources) and took out (removal), summed over the run: the
+  // boulders' momentum balance is sum F = dP/dt - supplied rate + removed rate.
+  const Vec3& momentum_supplied() const { return momentum_supplied_; }
+  const Vec3& momentum_removed() const { return momentum_removed_; }
 
  private:
   Status rebuild_neighbours();
@@ -162,6 +166,8 @@ class World {
   std::size_t last_structure_touching_ = 0;
   std::size_t removed_downstream_ = 0;
   std::size_t removed_other_ = 0;
+  Vec3 momentum_supplied_ = Vec3::Zero();
+  Vec3 momentum_removed_ = Vec3::Zero();
 };
 
 }  // namespace sabodem

@@ -2,12 +2,12 @@
 // (Fig. 16, Section 4.4): load above 20 N within 1 s of the front's arrival, a plateau of about
 // 45 N (+-15 %), and about 1.3 times the design load of Eq. 24.
 //
-// One run is one realisation of a granular jam: the plateau of seeds 1, 2, 3 differs by a
-// factor of two (docs/validation.md). So the test runs the ensemble of
+// One run is one realisation of a granular jam: the plateau of seeds 1, 2, 3 spans 40-57 N
+// (docs/validation.md). So the test runs the ensemble of
 // cases/flume-1-40-ensemble.json (its member count, seeds seed .. seed + N - 1), the members side
 // by side on one thread each, and judges the ensemble mean (SABODEM_VALIDATION_MEMBERS and
 // SABODEM_VALIDATION_JOBS choose how many members and how many at once). Label `validation`: about
-// 25 minutes on 2 cores, so the default test run leaves it out:
+// 14 minutes on 2 cores, so the default test run leaves it out:
 //   ctest --test-dir build -L validation --output-on-failure
 #include <gtest/gtest.h>
 
@@ -30,10 +30,14 @@ namespace {
 
 // The force balance of the boulders along the flume (x): what pushes them (gravity, the water's
 // buoyancy and drag) against what holds them (bed, walls, back wall, dam by Eq. 20), as means
-// over the plateau window. It says where the load comes from.
+// over the plateau window. It says where the load comes from. What is left over is the rate of
+// change of the boulders' momentum: their own (momentum), less what the fed supply brings in,
+// plus what leaves through the outflow (both summed over the run by the world).
 struct Balance {
   double t = 0, gravity = 0, buoyancy = 0, drag = 0, drag_captured = 0, bed = 0, walls = 0,
          back = 0, dam = 0;
+  double momentum = 0, supplied = 0, removed = 0;  // [N s], at the sample
+  double inertia = 0;  // [N] over the window: d(momentum - supplied + removed)/dt
 };
 
 struct MemberResult {
@@ -64,13 +68,16 @@ MemberResult run_member(CaseSettings settings) {
     void on_sample(const Sample& s) override {
       h.add(s);
       const BodyStore& b = w->bodies();
-      double gx = 0.0;
-      for (std::size_t i = b.boulder_begin(); i < b.size(); ++i)
+      double gx = 0.0, px = 0.0;
+      for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
         gx += b.mass[i] * w->settings().gravity.x();
+        px += b.mass[i] * b.velocity[i].x();
+      }
       const auto& pl = w->contact_loads().plane;  // bed, left wall, right wall, back wall
       const FlowState& f = flow->state();
       balance.push_back({s.time_s, gx, f.buoyancy_x_n, f.drag_boulders_x_n, f.drag_captured_n,
-                         pl[0].x(), pl[1].x() + pl[2].x(), pl[3].x(), s.loads.contact_n});
+                         pl[0].x(), pl[1].x() + pl[2].x(), pl[3].x(), s.loads.contact_n, px,
+                         w->momentum_supplied().x(), w->momentum_removed().x()});
     }
   } keep;
   keep.w = &w;
@@ -90,9 +97,13 @@ MemberResult run_member(CaseSettings settings) {
   out.steps = static_cast<long long>(w.steps());
   Balance& m = out.plateau_balance;
   int n = 0;
+  const Balance* first = nullptr;
+  const Balance* last = nullptr;
   for (const Balance& b : keep.balance) {
     if (b.t < out.summary.front_arrival_s + 3.0 || b.t > out.summary.front_arrival_s + 5.0)
       continue;
+    if (!first) first = &b;
+    last = &b;
     m.gravity += b.gravity, m.buoyancy += b.buoyancy, m.drag += b.drag;
     m.drag_captured += b.drag_captured, m.bed += b.bed, m.walls += b.walls, m.back += b.back;
     m.dam += b.dam;
@@ -101,6 +112,10 @@ MemberResult run_member(CaseSettings settings) {
   for (double* v :
        {&m.gravity, &m.buoyancy, &m.drag, &m.drag_captured, &m.bed, &m.walls, &m.back, &m.dam})
     *v /= std::max(n, 1);
+  if (first && last && last->t > first->t)
+    m.inertia = ((last->momentum - first->momentum) - (last->supplied - first->supplied) +
+                 (last->removed - first->removed)) /
+                (last->t - first->t);
   return out;
 }
 
@@ -159,17 +174,17 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
         "%.2f N (Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f); %lld steps in %.0f s\n"
         "  force balance along the flume, plateau mean [N]: gravity %.1f, buoyancy %.1f, drag "
         "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
-        "(Eq. 20) %.1f | residual %.1f\n",
+        "(Eq. 20) %.1f | residual %.1f, momentum change %.1f\n",
         m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
         s.front_arrival_s, s.load_at_front_plus_1s_n, s.peak_load_n, s.peak_time_s,
         s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n,
         s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured,
-        b.bed, b.walls, b.back, b.dam, residual);
+        b.bed, b.walls, b.back, b.dam, residual, b.inertia);
     EXPECT_TRUE(s.front_arrived) << "member " << m;
     EXPECT_TRUE(s.plateau_complete) << "member " << m << ": output.end_time_s < front + 5 s";
-    // in the quasi-steady plateau the boulders barely accelerate as a whole: what pushes them is
-    // what holds them, to a few per cent of their weight along the bed
-    EXPECT_LT(std::abs(residual), 0.05 * b.gravity) << "member " << m;
+    // the balance closes: what pushes minus what holds is the momentum change (the fed supply's
+    // boulders enter moving and are stopped by the deposit), to a few per cent of the weight
+    EXPECT_LT(std::abs(residual - b.inertia), 0.05 * b.gravity) << "member " << m;
     front.push_back(s.front_arrival_s);
     plus1.push_back(s.load_at_front_plus_1s_n);
     peak.push_back(s.peak_load_n);

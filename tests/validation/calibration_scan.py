@@ -7,7 +7,10 @@ so exactly the code path of the README's first command), and prints a Markdown t
 summary figures. Everything else in the case is left as shipped.
 
   /usr/bin/python3 tests/validation/calibration_scan.py --sabodem build/client/sabodem \
-      --out /tmp/scan 1.0:0 0.1:0.3 0.1:0.4 0.1:0.5 0.3:0.5 1.0:0.5
+      --out /tmp/scan --threads 1 --seed 2 0.1:0 0.1:0.2 0.1:0.25 0.1:0.3
+
+--supply-duration S feeds the boulders over S seconds instead of the case's 6 s (0: the pile,
+released at once, at rest: the model before the fed supply).
 
 Each run takes as long as the shipped case (minutes); runs go one after the other. Standard
 library only, so Debian's /usr/bin/python3 runs it without extra packages.
@@ -29,6 +32,8 @@ def main() -> int:
     ap.add_argument("--out", default="/tmp/sabodem-calibration")
     ap.add_argument("--end-time", type=float, default=None, help="override output.end_time_s")
     ap.add_argument("--seed", type=int, default=None, help="override seed (one realisation each)")
+    ap.add_argument("--supply-duration", type=float, default=None,
+                    help="boulders.supply_duration_s (0: a pile released at once, at rest)")
     ap.add_argument("--threads", type=int, default=None,
                     help="numerics.threads (1 lets two scans share a 2-core machine)")
 
@@ -53,6 +58,11 @@ def main() -> int:
         case["flow"]["deposit_drag_factor"] = f
         for params in case["contact"].values():
             params["rolling_friction"] = mu
+        if args.supply_duration is not None:
+            case["boulders"]["supply_duration_s"] = args.supply_duration
+            case["name"] += f"-supply{args.supply_duration:g}"
+            if args.supply_duration == 0:
+                case["boulders"]["initial_velocity_mps"] = 0.0
         if args.threads is not None:
             case.setdefault("numerics", {})["threads"] = args.threads
         if args.end_time is not None:

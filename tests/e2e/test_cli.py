@@ -148,17 +148,24 @@ class Cli(unittest.TestCase):
                 os.execv(lib.SABODEM, [lib.SABODEM, "--server", srv.address, "watch", job])
             fcntl_winsize(fd, 30, 110)
             data = b""
-            end = time.time() + 120
-            while time.time() < end:
+            # read until the watcher closes the terminal; stopping early would leave it blocked
+            # writing to a full pty and waitpid would hang, so on the deadline kill it and fail
+            end = time.time() + 300
+            eof = False
+            while not eof and time.time() < end:
                 r, _, _ = select.select([fd], [], [], 0.5)
                 if r:
                     try:
                         chunk = os.read(fd, 65536)
                     except OSError:
                         break
-                    if not chunk:
-                        break
+                    eof = not chunk
                     data += chunk
+            if time.time() >= end:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                self.fail("watch in a terminal did not finish within 300 s; it printed:\n"
+                          + data.decode("utf-8", "replace")[-2000:])
             _, status = os.waitpid(pid, 0)
             self.assertEqual(os.waitstatus_to_exitcode(status), 0)
             text = data.decode("utf-8", "replace")

@@ -150,10 +150,14 @@ CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick
   c.dam.rigid = rigid;
   c.boulders.count = quick ? 120 : 300;
   c.boulders.release_distance_m = 0.9;
+  // fed like cases/flume-1-40.json, at its rate (1000 boulders in 6 s), entering at U0
+  c.boulders.supply_duration_s = 6.0 * c.boulders.count / 1000.0;
+  c.boulders.initial_velocity_mps = 2.0;
   c.flow.deposit_drag_factor = 0.1;  // calibrated like cases/flume-1-40.json
   for (ContactParams* p :
        {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
-    p->rolling_friction = 0.5;  // as cases/flume-1-40.json
+    p->rolling_friction = 0.25;  // as cases/flume-1-40.json
+
   c.numerics.rotation = method;
   c.numerics.time_step_s = dt;
   c.numerics.allow_above_critical = true;

@@ -1,14 +1,15 @@
 // speed_accuracy: how much accuracy each time step buys, and where each method breaks.
-//   speed_accuracy OUT_DIR [--quick]
+//   speed_accuracy OUT_DIR [--quick] [--case FILE]
 // writes OUT_DIR/speed_accuracy.csv and OUT_DIR/speed-accuracy.svg/.png (docs/speed-accuracy.md).
 //
 //  1. verification: normal impact sphere-plane at h = 0.8 (restitution against the closed form),
 //     and torque-free precession of a tilted spinning rod (rate against |L|/I_t) with both
 //     rotation methods, from a small step to beyond the stability limit;
-//  2. a reduced flume case (300 boulders, the paper's law and flow, calibrated as
-//     cases/flume-1-40.json) with a flexible and a rigid dam and both rotation methods, at the
-//     paper's dt = 1e-6 s, at the automatic step and at growing multiples until the run fails;
-//     errors of the peak and plateau loads against the same model at 1e-6 s.
+//  2. the shipped case (cases/flume-1-40.json, or --case FILE) shrunk to a 1.8 m flume and 300
+//     boulders fed at its rate, so the study follows whatever calibration the case carries,
+//     with a flexible and a rigid dam and both rotation methods, at the paper's dt = 1e-6 s, at
+//     the automatic step and at growing multiples until the run fails; errors of the peak and
+//     plateau loads against the same model at 1e-6 s.
 #include <cairo-svg.h>
 #include <cairo.h>
 
@@ -17,11 +18,13 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
+#include "server/case_mapping.h"
 
 using namespace sabodem;
 using Clock = std::chrono::steady_clock;
@@ -143,21 +146,19 @@ void precession_study() {
 }
 
 // ---- 2: the flume ----
+CaseSettings g_case;  // the case file the study shrinks (main loads it)
+
 CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick) {
-  CaseSettings c = paper_flume_case();
+  CaseSettings c = g_case;
   c.flume.length_m = 1.8;
   c.dam.upstream_face_x_m = 1.5;
   c.dam.rigid = rigid;
+  const int full_count = c.boulders.count;
   c.boulders.count = quick ? 120 : 300;
   c.boulders.release_distance_m = 0.9;
-  // fed like cases/flume-1-40.json, at its rate (1000 boulders in 6 s), entering at U0
-  c.boulders.supply_duration_s = 6.0 * c.boulders.count / 1000.0;
-  c.boulders.initial_velocity_mps = 2.0;
-  c.flow.deposit_drag_factor = 0.1;  // calibrated like cases/flume-1-40.json
-  for (ContactParams* p :
-       {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
-    p->rolling_friction = 0.25;  // as cases/flume-1-40.json
-
+  // a fed case keeps its rate (the shipped one: 1000 boulders in 6 s); a pile stays a pile
+  if (full_count > 0)
+    c.boulders.supply_duration_s *= static_cast<double>(c.boulders.count) / full_count;
   c.numerics.rotation = method;
   c.numerics.time_step_s = dt;
   c.numerics.allow_above_critical = true;
@@ -354,9 +355,46 @@ void chart(const std::string& path) {
 
 }  // namespace
 
+// The case as the service would take it: parsed, mapped and validated, every problem named.
+bool load_case(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "speed_accuracy: cannot read the case file %s\n", path.c_str());
+    return false;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  auto proto = server::parse_case_json(text.str());
+  if (!proto) {
+    std::fprintf(stderr, "speed_accuracy: %s: %s\n", path.c_str(),
+                 proto.error().to_string().c_str());
+    return false;
+  }
+  const auto violations = server::validate(*proto, &g_case);
+  for (const auto& v : violations)
+    std::fprintf(stderr, "speed_accuracy: %s: %s: %s\n", path.c_str(), v.field.c_str(),
+                 v.description.c_str());
+  return violations.empty();
+}
+
 int main(int argc, char** argv) {
-  const std::string out = argc > 1 ? argv[1] : ".";
-  const bool quick = argc > 2 && std::string(argv[2]) == "--quick";
+  std::string out = ".";
+  std::string case_path = std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40.json";
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") {
+      quick = true;
+    } else if (a == "--case" && i + 1 < argc) {
+      case_path = argv[++i];
+    } else if (!a.empty() && a[0] != '-') {
+      out = a;
+    } else {
+      std::fprintf(stderr, "usage: speed_accuracy OUT_DIR [--quick] [--case FILE]\n");
+      return 2;
+    }
+  }
+  if (!load_case(case_path)) return 2;
   impact_study();
   precession_study();
   flume_study(quick);

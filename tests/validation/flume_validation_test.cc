@@ -7,7 +7,7 @@
 // cases/flume-1-40-ensemble.json (its member count, seeds seed .. seed + N - 1), the members side
 // by side on one thread each, and judges the ensemble mean (SABODEM_VALIDATION_MEMBERS and
 // SABODEM_VALIDATION_JOBS choose how many members and how many at once). Label `validation`: about
-// 14 minutes on 2 cores, so the default test run leaves it out:
+// 14-18 minutes on 2 cores, so the default test run leaves it out:
 //   ctest --test-dir build -L validation --output-on-failure
 #include <gtest/gtest.h>
 

@@ -18,13 +18,13 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/record_log.h"
 
 using namespace sabodem;
 using Clock = std::chrono::steady_clock;
@@ -357,14 +357,8 @@ void chart(const std::string& path) {
 
 // The case as the service would take it: parsed, mapped and validated, every problem named.
 bool load_case(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    std::fprintf(stderr, "speed_accuracy: cannot read the case file %s\n", path.c_str());
-    return false;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  auto proto = server::parse_case_json(text.str());
+  auto text = server::read_file(path);
+  auto proto = text ? server::parse_case_json(*text) : Result<v1::Case>(text.error());
   if (!proto) {
     std::fprintf(stderr, "speed_accuracy: %s: %s\n", path.c_str(),
                  proto.error().to_string().c_str());

@@ -151,17 +151,17 @@ class Cli(unittest.TestCase):
             # read until the watcher closes the terminal; stopping early would leave it blocked
             # writing to a full pty and waitpid would hang, so on the deadline kill it and fail
             end = time.time() + 300
-            eof = False
-            while not eof and time.time() < end:
+            closed = False
+            while not closed and time.time() < end:
                 r, _, _ = select.select([fd], [], [], 0.5)
                 if r:
                     try:
                         chunk = os.read(fd, 65536)
-                    except OSError:
-                        break
-                    eof = not chunk
+                    except OSError:  # EIO: the watcher exited and the terminal closed
+                        chunk = b""
+                    closed = not chunk
                     data += chunk
-            if time.time() >= end:
+            if not closed:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
                 self.fail("watch in a terminal did not finish within 300 s; it printed:\n"

@@ -16,14 +16,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <thread>
 #include <vector>
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/record_log.h"
 
 namespace sabodem::testing {
 namespace {
@@ -133,11 +132,10 @@ double sd_of(const std::vector<double>& v) {
 }
 
 TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
-  std::ifstream in(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40-ensemble.json");
-  ASSERT_TRUE(in);
-  std::stringstream text;
-  text << in.rdbuf();
-  auto proto = server::parse_case_json(text.str());
+  auto text =
+      server::read_file(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40-ensemble.json");
+  ASSERT_TRUE(text.ok()) << text.error().to_string();
+  auto proto = server::parse_case_json(*text);
   ASSERT_TRUE(proto.ok()) << proto.error().to_string();
   CaseSettings settings;
   const auto violations = server::validate(*proto, &settings);

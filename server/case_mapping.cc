@@ -168,6 +168,8 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(n, allow_above_critical, nu.allow_above_critical);
   TAKE(n, boulder_orientation, nu.boulder_orientation);
   TAKE(n, threads, nu.threads);
+  TAKE(n, multi_rate, nu.multi_rate);
+  TAKE(n, inner_steps, nu.inner_steps);
 
   const v1::Output& o = c.output();
   TAKE(o, end_time_s, s.output.end_time_s);
@@ -272,6 +274,8 @@ v1::Case to_proto(const CaseSettings& s) {
   n->set_allow_above_critical(nu.allow_above_critical);
   n->set_boulder_orientation(nu.boulder_orientation);
   n->set_threads(nu.threads);
+  n->set_multi_rate(nu.multi_rate);
+  n->set_inner_steps(nu.inner_steps);
 
   v1::Output* o = c.mutable_output();
   o->set_end_time_s(s.output.end_time_s);

@@ -101,8 +101,11 @@ Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpri
   return static_cast<std::uint32_t>(a.size() - 1);
 }
 
-void ConnectSprings::compute(BodyStore& bs) {
-  for (std::size_t s = 0; s < a.size(); ++s) {
+void ConnectSprings::compute(const BodyStore& bs, std::vector<Vec3>& force_out,
+                             std::vector<Vec3>& torque_out) {
+  const std::size_t n = a.size();
+  tangent_.resize(n);
+  for (std::size_t s = 0; s < n; ++s) {
     const std::uint32_t ia = a[s], ib = b[s];
     const Mat3& ra = bs.rotation[ia];
     const Mat3& rb = bs.rotation[ib];
@@ -136,10 +139,10 @@ void ConnectSprings::compute(BodyStore& bs) {
     const Vec3 mg = f * ml;
     const Vec3 p = 0.5 * (pa + pb);
 
-    bs.force[ib] += fg;
-    bs.torque[ib] += (p - bs.position[ib]).cross(fg) + mg;
-    bs.force[ia] -= fg;
-    bs.torque[ia] -= (p - bs.position[ia]).cross(fg) + mg;
+    force_out[ib] += fg;
+    torque_out[ib] += (p - bs.position[ib]).cross(fg) + mg;
+    force_out[ia] -= fg;
+    torque_out[ia] -= (p - bs.position[ia]).cross(fg) + mg;
 
     point[s] = p;
     frame[s] = f;
@@ -147,6 +150,51 @@ void ConnectSprings::compute(BodyStore& bs) {
     local_moment[s] = ml;
     force[s] = fg;
     moment[s] = mg;
+    Tangent& tg = tangent_[s];
+    tg.arm_a = la;
+    tg.arm_b = lb;
+    tg.lever_a = p - bs.position[ia];
+    tg.lever_b = p - bs.position[ib];
+    tg.force = f * Vec3(-k.translational().cwiseProduct(u));
+    tg.moment = f * Vec3(-k.rotational().cwiseProduct(theta));
+    tg.kt = Sym3::of(f, k.translational());
+    tg.ct = Sym3::of(f, c.translational());
+    tg.kr = Sym3::of(f, k.rotational());
+    tg.cr = Sym3::of(f, c.rotational());
+  }
+}
+
+ConnectSprings::Sym3 ConnectSprings::Sym3::of(const Mat3& f, const Vec3& d) {
+  const Mat3 m = f * d.asDiagonal() * f.transpose();
+  return Sym3{m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
+}
+
+void ConnectSprings::compute_increment(const BodyStore& bs, const std::vector<Vec3>& dx,
+                                       const std::vector<Vec3>& dtheta,
+                                       std::vector<Vec3>& force_out, std::vector<Vec3>& torque_out,
+                                       bool record) {
+  const std::size_t n = a.size();
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::uint32_t ia = a[s], ib = b[s];
+    const Tangent& tg = tangent_[s];
+    // the attachment points' relative motion and the relative rotation, to first order
+    const Vec3 d = (dx[ib] + dtheta[ib].cross(tg.arm_b)) - (dx[ia] + dtheta[ia].cross(tg.arm_a));
+    const Vec3 v_rel = (bs.velocity[ib] + bs.angular_velocity[ib].cross(tg.arm_b)) -
+                       (bs.velocity[ia] + bs.angular_velocity[ia].cross(tg.arm_a));
+    const Vec3 fg = tg.force - tg.kt * d - tg.ct * v_rel;
+    const Vec3 mg = tg.moment - tg.kr * Vec3(dtheta[ib] - dtheta[ia]) -
+                    tg.cr * Vec3(bs.angular_velocity[ib] - bs.angular_velocity[ia]);
+    force_out[ib] += fg;
+    torque_out[ib] += tg.lever_b.cross(fg) + mg;
+    force_out[ia] -= fg;
+    torque_out[ia] -= tg.lever_a.cross(fg) + mg;
+    if (record) {
+      const Mat3& f = frame[s];
+      local_force[s] = f.transpose() * fg;
+      local_moment[s] = f.transpose() * mg;
+      force[s] = fg;
+      moment[s] = mg;
+    }
   }
 }
 

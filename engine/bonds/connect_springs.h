@@ -21,7 +21,7 @@
 
 #include "engine/core/math.h"
 #include "engine/core/result.h"
-#include "engine/world/body_store.h"
+#include "engine/state/body_store.h"
 
 namespace sabodem {
 
@@ -80,9 +80,20 @@ class ConnectSprings {
   std::size_t size() const { return a.size(); }
   bool empty() const { return a.empty(); }
 
-  // Adds the spring forces and torques to the bodies and records per-spring forces. Returns the
-  // largest relative rotation or stretch seen, for instability checks upstream.
-  void compute(BodyStore& bodies);
+  // Adds the spring forces and torques to `force` / `torque` (indexed like the bodies) and records
+  // per-spring forces, from the bodies' current positions and orientations (total kinematics:
+  // any rotation). Also keeps each spring's tangent at this configuration for compute_increment.
+  void compute(const BodyStore& bodies, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+
+  // The same forces for small motions since the last compute(): the springs linearised about the
+  // configuration compute() saw (frames, arms and levers held), with each body's displacement
+  // `dx` and rotation `dtheta` since then (indexed like the bodies; anchors zero) and its current
+  // velocities. Exact to first order in the motion since compute(); the frame's inner steps
+  // (integrate/sub_cycler.h) call compute() once per outer step and this in between, where a
+  // body turns by micro-radians. `record`: also store the per-spring results (for the loads).
+  void compute_increment(const BodyStore& bodies, const std::vector<Vec3>& dx,
+                         const std::vector<Vec3>& dtheta, std::vector<Vec3>& force,
+                         std::vector<Vec3>& torque, bool record);
 
   // Upper bound on the highest natural frequency of the spring network (Gershgorin's circle
   // theorem on M^-1/2 K M^-1/2, K linearised at the current configuration) [rad/s].
@@ -96,7 +107,6 @@ class ConnectSprings {
     double damping_ratio = 0.0;  // of that mode, from the springs' dashpots
   };
   Mode highest_mode(const BodyStore& bodies, int iterations = 2000) const;
-  double highest_frequency(const BodyStore& bodies) const { return highest_mode(bodies).frequency; }
 
   double max_damping_ratio() const;
 
@@ -122,6 +132,22 @@ class ConnectSprings {
  private:
   std::vector<Quat> rest_q_;   // q_a^-1 q_b at creation
   std::vector<Quat> frame_q_;  // frame_a as a quaternion
+  // The tangent at the last compute(), in world axes: arms to the attachment points, levers to
+  // the force's point, the elastic force and moment there, and the four stiffness and dashpot
+  // tensors F diag(k) F^T (symmetric: 6 numbers each), so an inner step needs no frame change.
+  struct Sym3 {
+    double xx, yy, zz, xy, xz, yz;
+    static Sym3 of(const Mat3& f, const Vec3& d);
+    Vec3 operator*(const Vec3& v) const {
+      return Vec3(xx * v.x() + xy * v.y() + xz * v.z(), xy * v.x() + yy * v.y() + yz * v.z(),
+                  xz * v.x() + yz * v.y() + zz * v.z());
+    }
+  };
+  struct Tangent {
+    Vec3 arm_a, arm_b, lever_a, lever_b, force, moment;
+    Sym3 kt, ct, kr, cr;
+  };
+  std::vector<Tangent> tangent_;
 };
 
 }  // namespace sabodem

@@ -11,14 +11,6 @@ bool takes_part(const BodyStore& b, std::size_t i) {
   return b.kind[i] != BodyKind::kAnchor;
 }
 
-// Contacts exist only where a boulder is involved: structure elements interact with each other
-// through connect springs, and two static bodies never need a force.
-bool pair_wanted(const BodyStore& b, std::size_t i, std::size_t j) {
-  if (b.kind[i] != BodyKind::kBoulder && b.kind[j] != BodyKind::kBoulder) return false;
-  if (b.shape[i] == Shape::kCylinder && b.shape[j] == Shape::kCylinder) return false;
-  return b.inv_mass[i] > 0.0 || b.inv_mass[j] > 0.0;
-}
-
 double plane_distance(const Plane& p, const Vec3& x, double& signed_distance) {
   const Vec3 rel = x - p.origin;
   signed_distance = rel.dot(p.normal);
@@ -30,37 +22,29 @@ double plane_distance(const Plane& p, const Vec3& x, double& signed_distance) {
   return std::sqrt(signed_distance * signed_distance + du * du + dv * dv);
 }
 
-}  // namespace
-
-bool NeighbourGrid::needs_rebuild(const BodyStore& b, const Periodicity& periodic) const {
-  if (position_at_build_.size() != b.size()) return true;
-  const double limit = 0.5 * settings_.skin;
-  const double limit2 = limit * limit;
-  for (std::size_t i = 0; i < b.size(); ++i) {
-    if (b.inv_mass[i] == 0.0) continue;
-    const Vec3 d = periodic.min_image(b.position[i] - position_at_build_[i]);
-    if (b.half_length[i] == 0.0) {
-      if (d.squaredNorm() > limit2) return true;
-    } else {
-      // the far end of a cylinder moves by the centre's motion plus its turn times its half length
-      const double moved = d.norm() + b.half_length[i] * (b.axis[i] - axis_at_build_[i]).norm();
-      if (moved > limit) return true;
-    }
-  }
-  return false;
+// Appends a candidate to the list of the pair's law.
+void push_pair(ContactCache& cache, const ContactLawTable& laws, PairKind kind, std::uint32_t a,
+               std::uint32_t b, int material_a, int material_b) {
+  const std::size_t law = laws.law_index(material_a, material_b);
+  const std::uint16_t slot = laws.slot(material_a, material_b);
+  for_each_law_index([&](auto l) {
+    if (law == decltype(l)::value) cache.set_at<decltype(l)::value>()[kind].push(a, b, slot);
+  });
 }
 
-Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes,
-                            const Periodicity& periodic, ContactCache& cache) {
+}  // namespace
+
+Status NeighbourGrid::build(BodyStore& b, const std::vector<Plane>& planes,
+                            const Periodicity& periodic, const ContactLawTable& laws,
+                            ContactCache& cache) {
   ++builds_;
-  const std::size_t n = b.size();
-  position_at_build_ = b.position;
-  axis_at_build_ = b.axis;
-  cache.sphere_sphere.clear();
-  cache.sphere_cylinder.clear();
-  cache.sphere_plane.clear();
-  cache.sphere_node.clear();
-  if (n == 0) return {};
+  cache.clear();
+  const std::size_t n = b.size(), b0 = b.boulder_begin();
+  if (n == 0) {
+    position_at_build_.clear();
+    axis_at_build_.clear();
+    return {};
+  }
 
   const double skin = settings_.skin;
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
@@ -73,7 +57,11 @@ Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes
     max_bound = std::max(max_bound, bounding_radius(b, i));
     ++counted;
   }
-  if (counted == 0) return {};
+  if (counted == 0) {
+    position_at_build_ = b.position;
+    axis_at_build_ = b.axis;
+    return {};
+  }
   if (!lo.allFinite() || !hi.allFinite())
     return Error{ErrorCode::kInstability, "non-finite body position in the neighbour search", ""};
 
@@ -105,9 +93,8 @@ Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes
   cell_size_ = cs;
   const Vec3 cell_len(periodic.periodic() ? periodic.length_x / dim[0] : cs, cs, cs);
 
+  // cells numbered with x slowest: a run of cells is a slab of the channel
   const std::size_t ncell = static_cast<std::size_t>(dim[0] * dim[1] * dim[2]);
-  cell_of_.assign(n, 0);
-  cell_start_.assign(ncell + 1, 0);
   auto coord = [&](const Vec3& x, int k) {
     long c = static_cast<long>(std::floor((x[k] - lo[k]) / cell_len[k]));
     if (k == 0 && periodic.periodic()) {
@@ -117,83 +104,112 @@ Status NeighbourGrid::build(const BodyStore& b, const std::vector<Plane>& planes
     }
     return std::clamp(c, 0L, dim[k] - 1);
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!takes_part(b, i)) continue;
-    const long c = coord(b.position[i], 0) +
-                   dim[0] * (coord(b.position[i], 1) + dim[1] * coord(b.position[i], 2));
-    cell_of_[i] = static_cast<std::uint32_t>(c);
-    ++cell_start_[c + 1];
-  }
-  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  sorted_.assign(cell_start_.back(), 0);
-  {
+  auto cell_index = [&](long cx, long cy, long cz) {
+    return static_cast<std::size_t>((cx * dim[1] + cy) * dim[2] + cz);
+  };
+  auto cell_of_position = [&](const Vec3& x) {
+    return cell_index(coord(x, 0), coord(x, 1), coord(x, 2));
+  };
+
+  auto build_cells = [&] {
+    cell_of_.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (takes_part(b, i))
+        cell_of_[i] = static_cast<std::uint32_t>(cell_of_position(b.position[i]));
+    cell_start_.assign(ncell + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (takes_part(b, i)) ++cell_start_[cell_of_[i] + 1];
+    for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+    sorted_.assign(cell_start_.back(), 0);
     std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
       if (takes_part(b, i)) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-  }
-
-  auto consider = [&](std::uint32_t i, std::uint32_t j) {
-    if (!pair_wanted(b, i, j)) return;
-    const Vec3 d = periodic.min_image(b.position[i] - b.position[j]);
-    const double reach = bounding_radius(b, i) + bounding_radius(b, j) + skin;
-    if (d.squaredNorm() >= reach * reach) return;
-    if (b.shape[i] == Shape::kSphere && b.shape[j] == Shape::kSphere) {
-      // boulder pairs apart from boulders meeting the structure's spheres: the two lists write
-      // to different bodies, which lets them run on different threads
-      if (b.kind[i] != BodyKind::kBoulder) {
-        cache.sphere_node.push(j, i);
-      } else if (b.kind[j] != BodyKind::kBoulder) {
-        cache.sphere_node.push(i, j);
-      } else {
-        cache.sphere_sphere.push(i, j);
-      }
-    } else if (b.shape[i] == Shape::kSphere) {
-      cache.sphere_cylinder.push(i, j);
-    } else {
-      cache.sphere_cylinder.push(j, i);
-    }
   };
-
-  // half-shell stencil: each unordered pair of neighbouring cells is visited once
-  static constexpr int kStencil[13][3] = {
-      {1, 0, 0},  {-1, 1, 0}, {0, 1, 0}, {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
-      {-1, 0, 1}, {0, 0, 1},  {1, 0, 1}, {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
-  for (long cz = 0; cz < dim[2]; ++cz) {
-    for (long cy = 0; cy < dim[1]; ++cy) {
-      for (long cx = 0; cx < dim[0]; ++cx) {
-        const std::size_t c = static_cast<std::size_t>(cx + dim[0] * (cy + dim[1] * cz));
-        const std::uint32_t begin = cell_start_[c], end = cell_start_[c + 1];
-        if (begin == end) continue;
-        for (std::uint32_t p = begin; p < end; ++p)
-          for (std::uint32_t q = p + 1; q < end; ++q) consider(sorted_[p], sorted_[q]);
-        for (const auto& o : kStencil) {
-          long nx = cx + o[0];
-          const long ny = cy + o[1], nz = cz + o[2];
-          if (periodic.periodic()) {
-            nx = (nx + dim[0]) % dim[0];
-          } else if (nx < 0 || nx >= dim[0]) {
-            continue;
-          }
-          if (ny < 0 || ny >= dim[1] || nz < 0 || nz >= dim[2]) continue;
-          const std::size_t c2 = static_cast<std::size_t>(nx + dim[0] * (ny + dim[1] * nz));
-          const std::uint32_t b2 = cell_start_[c2], e2 = cell_start_[c2 + 1];
-          for (std::uint32_t p = begin; p < end; ++p)
-            for (std::uint32_t q = b2; q < e2; ++q) consider(sorted_[p], sorted_[q]);
+  // Calls f(j) for every body j in the 27 cells around x.
+  auto for_each_near = [&](const Vec3& x, auto&& f) {
+    const long cx = coord(x, 0), cy = coord(x, 1), cz = coord(x, 2);
+    for (long ox = -1; ox <= 1; ++ox) {
+      long nx = cx + ox;
+      if (periodic.periodic()) {
+        nx = (nx + dim[0]) % dim[0];
+      } else if (nx < 0 || nx >= dim[0]) {
+        continue;
+      }
+      for (long oy = -1; oy <= 1; ++oy) {
+        const long ny = cy + oy;
+        if (ny < 0 || ny >= dim[1]) continue;
+        for (long oz = -1; oz <= 1; ++oz) {
+          const long nz = cz + oz;
+          if (nz < 0 || nz >= dim[2]) continue;
+          const std::size_t c = cell_index(nx, ny, nz);
+          for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q) f(sorted_[q]);
         }
       }
     }
-  }
+  };
+  auto candidate = [&](std::uint32_t a, std::uint32_t j) {
+    if (b.inv_mass[a] == 0.0 && b.inv_mass[j] == 0.0) return false;  // nothing can move
+    const Vec3 d = periodic.min_image(b.position[a] - b.position[j]);
+    const double reach = bounding_radius(b, a) + bounding_radius(b, j) + skin;
+    return d.squaredNorm() < reach * reach;
+  };
 
-  for (std::size_t i = 0; i < n; ++i) {
-    if (b.shape[i] != Shape::kSphere || b.inv_mass[i] == 0.0 || b.kind[i] == BodyKind::kAnchor)
-      continue;
-    for (std::size_t k = 0; k < planes.size(); ++k) {
-      double s = 0.0;
-      const double dist = plane_distance(planes[k], b.position[i], s);
-      if (s > -b.radius[i] && dist < b.radius[i] + skin)
-        cache.sphere_plane.push(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(k));
+  build_cells();
+  // Sort the boulders: those with a structure element within reach first (the structure's inner
+  // set, world/sub_cycler.h: one thread moves them while the others work, so they share no cache
+  // line with anybody else's), then by cell. A stable counting sort: equal keys keep their order.
+  if (settings_.sort_boulders && n > b0 + 1) {
+    std::vector<std::uint8_t> near(n, 0);
+    if (b0 > 0)
+      for (std::size_t i = b0; i < n; ++i)
+        for_each_near(b.position[i], [&](std::uint32_t j) {
+          if (j < b0 && candidate(static_cast<std::uint32_t>(i), j)) near[i] = 1;
+        });
+    const std::size_t keys = ncell + 1;
+    key_start_.assign(keys + 1, 0);
+    auto key = [&](std::size_t i) { return near[i] ? 0 : cell_of_[i] + 1; };
+    for (std::size_t i = b0; i < n; ++i) ++key_start_[key(i) + 1];
+    for (std::size_t c = 0; c < keys; ++c) key_start_[c + 1] += key_start_[c];
+    order_.assign(n - b0, 0);
+    for (std::size_t i = b0; i < n; ++i)
+      order_[key_start_[key(i)]++] = static_cast<std::uint32_t>(i);
+    bool identity = true;
+    for (std::size_t k = 0; k < order_.size() && identity; ++k) identity = order_[k] == b0 + k;
+    if (!identity) {
+      b.permute_boulders(order_);
+      build_cells();
     }
   }
+  position_at_build_ = b.position;
+  axis_at_build_ = b.axis;
+
+  // Pairs, boulder by boulder in ascending order: with each boulder of a higher index, with the
+  // structure's elements, then with the planes. Structure elements meet each other only through
+  // connect springs; two cylinders never need a contact.
+  for (std::size_t ia = b0; ia < n; ++ia) {
+    const auto a = static_cast<std::uint32_t>(ia);
+    for_each_near(b.position[a], [&](std::uint32_t j) {
+      const bool boulder = j >= b0;
+      if (boulder && j <= a) return;  // each boulder pair once, from its lower index
+      if (!candidate(a, j)) return;
+      PairKind kind = PairKind::kBoulderBoulder;
+      if (!boulder)
+        kind = b.shape[j] == Shape::kCylinder ? PairKind::kBoulderCylinder : PairKind::kBoulderNode;
+      push_pair(cache, laws, kind, a, j, b.material[a], b.material[j]);
+    });
+  }
+  for (std::size_t ia = b0; ia < n; ++ia) {
+    if (b.shape[ia] != Shape::kSphere || b.inv_mass[ia] == 0.0) continue;
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      double s = 0.0;
+      const double dist = plane_distance(planes[k], b.position[ia], s);
+      if (s > -b.radius[ia] && dist < b.radius[ia] + skin)
+        push_pair(cache, laws, PairKind::kBoulderPlane, static_cast<std::uint32_t>(ia),
+                  static_cast<std::uint32_t>(k), b.material[ia], planes[k].material);
+    }
+  }
+  cache.for_each_list(PairKind::kBoulderBoulder, [&](auto& l) { l.index_by_first(b0, n); });
+  cache.for_each_list(PairKind::kBoulderPlane, [&](auto& l) { l.index_by_first(b0, n); });
   return {};
 }
 

@@ -1,7 +1,12 @@
 // Broad phase: a uniform cell grid with a Verlet skin. Pairs closer than their bounding radii plus
 // the skin are listed; the list stays valid until some body has moved half the skin, so it is
 // rebuilt only then (typically every 50-500 steps). Cost is linear in the number of bodies: a
-// counting sort into cells, then a half-shell stencil of 13 neighbour cells per cell.
+// counting sort into cells, then the 27 cells around each boulder.
+//
+// Each build also sorts the boulders by cell, the flow direction (x) slowest: a contiguous range
+// of boulders is then a slab of the channel, which is how the step's threads share the work
+// (few pairs cross two slabs), and bodies that touch sit close in memory. Boulders within reach
+// of the structure come first, apart from the others (world/sub_cycler.h).
 #pragma once
 
 #include <array>
@@ -9,14 +14,17 @@
 #include <vector>
 
 #include "engine/contact/contact_cache.h"
-#include "engine/world/body_store.h"
-#include "engine/world/periodicity.h"
-#include "engine/world/plane.h"
+#include "engine/contact/contact_law_table.h"
+#include "engine/state/body_store.h"
+#include "engine/state/periodicity.h"
+#include "engine/state/plane.h"
 
 namespace sabodem {
 
 struct BroadPhaseSettings {
-  double skin = 0.004;  // [m]
+  double skin = 0.004;        // [m]
+  bool sort_boulders = true;  // reorder boulders by cell at each build (results are the same
+                              // physics either way; the order decides which thread owns what)
 };
 
 class NeighbourGrid {
@@ -25,10 +33,10 @@ class NeighbourGrid {
   explicit NeighbourGrid(BroadPhaseSettings s) : settings_(s) {}
 
   const BroadPhaseSettings& settings() const { return settings_; }
-  bool needs_rebuild(const BodyStore& bodies, const Periodicity& periodic) const;
-  // Rebuilds the candidate lists of `cache` (histories are carried over by the caller).
-  Status build(const BodyStore& bodies, const std::vector<Plane>& planes,
-               const Periodicity& periodic, ContactCache& cache);
+  // Sorts the boulders (when enabled) and rebuilds the candidate lists of `cache`, each pair in
+  // the list of its law; histories are carried over by the caller (save before, restore after).
+  Status build(BodyStore& bodies, const std::vector<Plane>& planes, const Periodicity& periodic,
+               const ContactLawTable& laws, ContactCache& cache);
 
   std::size_t builds() const { return builds_; }
   const std::vector<Vec3>& reference_positions() const { return position_at_build_; }
@@ -47,7 +55,7 @@ class NeighbourGrid {
   std::size_t builds_ = 0;
   double cell_size_ = 0.0;
   // reused scratch
-  std::vector<std::uint32_t> cell_of_, cell_start_, sorted_;
+  std::vector<std::uint32_t> cell_of_, cell_start_, sorted_, order_, key_start_;
 };
 
 }  // namespace sabodem

@@ -58,13 +58,4 @@ ContactParams paper_contact_law() {
   return p;
 }
 
-ContactLawTable::ContactLawTable(int material_count, const ContactParams& all)
-
-    : n_(material_count), table_(static_cast<std::size_t>(material_count * material_count), all) {}
-
-void ContactLawTable::set(int a, int b, const ContactParams& p) {
-  table_[a * n_ + b] = p;
-  table_[b * n_ + a] = p;
-}
-
 }  // namespace sabodem

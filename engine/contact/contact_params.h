@@ -1,11 +1,10 @@
-// Parameters of the contact law between two materials, and the table that looks them up by the
-// pair of material ids. Values are per pair (not mixed from per-material values), because the
-// reference paper and the peer codes state them per pair.
+// Parameters of the linear spring-dashpot law (linear_spring_dashpot.h) between two materials.
+// Values are per material pair (not mixed from per-material values), because the reference paper
+// and the peer codes state them per pair; ContactLawTable holds them.
 #pragma once
 
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "engine/core/result.h"
 
@@ -36,18 +35,5 @@ struct ContactParams {
 // The reference paper's Table 1 law: K_n 1e6 N/m, K_s 3.5e5 N/m, h 0.8 (normal and tangential
 // dashpots alike, as in the DEM family the paper belongs to), tan(phi) 0.466, C = 0.
 ContactParams paper_contact_law();
-
-class ContactLawTable {
- public:
-  explicit ContactLawTable(int material_count = 1, const ContactParams& all = {});
-  int material_count() const { return n_; }
-  void set(int a, int b, const ContactParams& p);
-  const ContactParams& get(int a, int b) const { return table_[a * n_ + b]; }
-  const std::vector<ContactParams>& all() const { return table_; }
-
- private:
-  int n_;
-  std::vector<ContactParams> table_;
-};
 
 }  // namespace sabodem

@@ -181,19 +181,39 @@ void WaterFlow::update(const BodyStore& b, double t) {
   }
 }
 
-void WaterFlow::begin_step(const BodyStore& b, double t, double) {
+void WaterFlow::begin_step(const BodyStore& b, double t, double, std::size_t slots) {
   if (!s_.enabled) return;
   if (t >= next_update_) {
     update(b, t);
     next_update_ = t + s_.update_interval_s;
   }
-  state_.drag_approach_n = state_.drag_trapping_n = state_.drag_captured_n = 0.0;
-  state_.drag_structure_n = state_.buoyancy_n = 0.0;
-  state_.buoyancy_x_n = state_.drag_boulders_x_n = 0.0;
+  tallies_.assign(slots, Tally{});
 }
 
-void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size_t end) {
+void WaterFlow::end_step() {
+  Tally sum;
+  for (const Tally& t : tallies_) {
+    sum.approach += t.approach;
+    sum.trapping += t.trapping;
+    sum.captured += t.captured;
+    sum.structure += t.structure;
+    sum.buoyancy += t.buoyancy;
+    sum.buoyancy_x += t.buoyancy_x;
+    sum.boulders_x += t.boulders_x;
+  }
+  state_.drag_approach_n = sum.approach;
+  state_.drag_trapping_n = sum.trapping;
+  state_.drag_captured_n = sum.captured;
+  state_.drag_structure_n = sum.structure;
+  state_.buoyancy_n = sum.buoyancy;
+  state_.buoyancy_x_n = sum.buoyancy_x;
+  state_.drag_boulders_x_n = sum.boulders_x;
+}
+
+void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size_t end,
+                      std::size_t slot) {
   if (!s_.enabled) return;
+  Tally& tally = tallies_[slot];
   const double rho = s_.water_density_kg_m3;
   const double half_rho_cd = 0.5 * rho * s_.drag_coefficient;
   const double front = state_.front_x_m;
@@ -202,8 +222,6 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
 
   const double trap_start = state_.trapping_start_x_m;
   const double trap_end = g_.dam_face_x_m + g_.dam_depth_m;
-  // the diagnostics below: structure sums come from the structure's range, boulder sums from the
-  // boulders' range, so two ranges on two threads never write the same one
   for (std::size_t i = begin; i < end; ++i) {
     if (b.inv_mass[i] == 0.0) continue;
     const bool boulder = b.kind[i] == BodyKind::kBoulder;
@@ -257,20 +275,20 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
       const double lift = rho * volume * g_normal;
       b.force[i] += lift * Vec3(-surface_slope_at(x.x()), 0.0, 1.0);
       if (boulder) {
-        state_.buoyancy_n += lift;
-        state_.buoyancy_x_n -= lift * surface_slope_at(x.x());
+        tally.buoyancy += lift;
+        tally.buoyancy_x -= lift * surface_slope_at(x.x());
       }
     }
 
-    if (boulder) state_.drag_boulders_x_n += drag.x();
+    if (boulder) tally.boulders_x += drag.x();
     if (!boulder) {
-      state_.drag_structure_n += drag.x();
+      tally.structure += drag.x();
     } else if (captured) {
-      state_.drag_captured_n += drag.x();
+      tally.captured += drag.x();
     } else if (in_trap) {
-      state_.drag_trapping_n += drag.x();
+      tally.trapping += drag.x();
     } else {
-      state_.drag_approach_n += drag.x();
+      tally.approach += drag.x();
     }
   }
 }

@@ -28,7 +28,7 @@
 
 #include "engine/core/random.h"
 #include "engine/core/result.h"
-#include "engine/world/body_force_field.h"
+#include "engine/state/body_force_field.h"
 
 namespace sabodem {
 
@@ -99,9 +99,10 @@ class WaterFlow : public BodyForceField {
  public:
   WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed);
   const char* name() const override { return "water flow"; }
-  void begin_step(const BodyStore& bodies, double time_s, double dt_s) override;
-  void apply(BodyStore& bodies, double time_s, double dt_s, std::size_t begin,
-             std::size_t end) override;
+  void begin_step(const BodyStore& bodies, double time_s, double dt_s, std::size_t slots) override;
+  void apply(BodyStore& bodies, double time_s, double dt_s, std::size_t begin, std::size_t end,
+             std::size_t slot) override;
+  void end_step() override;
 
   // ---- the model's pieces, exposed for tests and docs ----
   double surface_velocity() const { return surface_; }  // U
@@ -128,6 +129,12 @@ class WaterFlow : public BodyForceField {
   double next_update_ = 0.0;
   FlowState state_;
   std::vector<double> uz_factor_;  // per boulder id: U_z / U_d, resampled each update
+  // the diagnostics of FlowState, per slot of apply(), summed in slot order by end_step()
+  struct alignas(64) Tally {  // one cache line each: threads fill neighbouring slots
+    double approach = 0, trapping = 0, captured = 0, structure = 0;
+    double buoyancy = 0, buoyancy_x = 0, boulders_x = 0;
+  };
+  std::vector<Tally> tallies_;
 };
 
 // Submerged part of a sphere of radius r whose lowest point is `s` below the surface (0..2r).

@@ -15,8 +15,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/world/body_store.h"
-#include "engine/world/periodicity.h"
+#include "engine/state/body_store.h"
+#include "engine/state/periodicity.h"
 
 namespace sabodem {
 
@@ -38,14 +38,42 @@ struct IntegrationInputs {
 
 struct IntegrationStats {
   double kinetic_energy = 0.0;
-  double work = 0.0;         // positive work of body forces over the step, clipped per step
+  double work = 0.0;         // positive work of body forces over the step, clipped per pass
   bool rebuild_due = false;  // some body moved more than rebuild_distance
   bool non_finite = false;
-  std::uint32_t non_finite_body = 0;
+  std::uint32_t non_finite_body = 0;  // the lowest index of a non-finite body
+  void note_non_finite(std::uint32_t i) {
+    if (!non_finite || i < non_finite_body) non_finite_body = i;
+    non_finite = true;
+  }
+};
+void merge(IntegrationStats& into, const IntegrationStats& from);
+
+// How a boulder steps this outer step (world.cc, integrate/sub_cycler.h).
+enum class StepClass : std::uint8_t {
+  kOuter = 0,    // the outer step, with the boulders
+  kInner = 1,    // the inner steps, with the structure (sub_cycler)
+  kDemoted = 2,  // back to the outer step this step: its velocity moves from the inner step's
+                 // half-step level to the outer one's
 };
 
-// Moves bodies [begin, end) (all of them by default).
-IntegrationStats integrate(BodyStore& bodies, const IntegrationInputs& in, std::size_t begin = 0,
-                           std::size_t end = static_cast<std::size_t>(-1));
+// Moves one body by one step of in.dt (any shape; the single-rate path and the structure's
+// single inner step), accumulating into `stats` and the work into `work`.
+void integrate_body(BodyStore& bodies, const IntegrationInputs& in, std::size_t i,
+                    IntegrationStats& stats, double& work);
+
+// Moves boulders [begin, end) of class kOuter or kDemoted by one outer step (in.dt), skipping
+// kInner ones. `inner_dt` is the inner step (for demoted boulders). Kinetic energy and work are
+// summed per reduction block into `block_energy` / `block_work` (indexed by block_of), so that
+// the totals do not depend on how the range was split.
+IntegrationStats integrate_boulders(BodyStore& bodies, const IntegrationInputs& in,
+                                    std::size_t begin, std::size_t end,
+                                    const std::vector<StepClass>& step_class, double inner_dt,
+                                    std::size_t block_size, std::vector<double>& block_energy,
+                                    std::vector<double>& block_work);
+
+// Quaternion or posture-matrix update of a body's orientation by the rotation vector `turn`
+// (also refreshes the rotation matrix and the axis column).
+void turn_body(BodyStore& bodies, std::size_t i, const Vec3& turn, RotationMethod method);
 
 }  // namespace sabodem

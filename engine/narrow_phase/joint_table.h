@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "engine/core/math.h"
-#include "engine/world/body_store.h"
+#include "engine/state/body_store.h"
 
 namespace sabodem {
 

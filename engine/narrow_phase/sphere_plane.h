@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/narrow_phase/contact_geometry.h"
-#include "engine/world/plane.h"
+#include "engine/state/plane.h"
 
 namespace sabodem {
 

@@ -18,8 +18,8 @@
 
 #include "engine/bonds/connect_springs.h"
 #include "engine/observe/structure_loads.h"
-#include "engine/world/body_store.h"
-#include "engine/world/structure.h"
+#include "engine/state/body_store.h"
+#include "engine/state/structure.h"
 
 namespace sabodem {
 

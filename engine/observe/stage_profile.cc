@@ -6,10 +6,10 @@ const char* to_string(Stage s) {
   switch (s) {
     case Stage::kNeighbours:
       return "neighbours";
-    case Stage::kContacts:
-      return "contacts";
     case Stage::kForces:
       return "forces";
+    case Stage::kStructure:
+      return "structure";
     case Stage::kIntegrate:
       return "integrate";
     case Stage::kObserve:

@@ -7,7 +7,11 @@
 
 namespace sabodem {
 
-enum class Stage : std::uint8_t { kNeighbours, kContacts, kForces, kIntegrate, kObserve, kCount };
+// The step's stages as the calling thread sees them (wall time, so a stage's share is its share
+// of the step's critical path): neighbours (rebuilds), forces (body forces and the boulders'
+// contacts), structure (the frame's inner loop), integrate (the other boulders, and waiting for
+// the threads that integrate them), observe (checks, samples, snapshots).
+enum class Stage : std::uint8_t { kNeighbours, kForces, kStructure, kIntegrate, kObserve, kCount };
 const char* to_string(Stage s);
 
 class StageProfile {

@@ -9,7 +9,7 @@
 #include <cstddef>
 
 #include "engine/core/random.h"
-#include "engine/world/boulder_source.h"
+#include "engine/state/boulder_source.h"
 
 namespace sabodem {
 

@@ -183,8 +183,10 @@ std::vector<Error> validate_case(const CaseSettings& c) {
   v.need(n.skin_m >= 0.0 && n.skin_m < 1.0, "numerics.skin_m", "must be in [0, 1)", n.skin_m);
   v.need(n.max_overlap_fraction > 0.0 && n.max_overlap_fraction <= 1.0,
          "numerics.max_overlap_fraction", "must be in (0, 1]", n.max_overlap_fraction);
-  v.need(n.threads >= 0 && n.threads <= 2, "numerics.threads", "must be 0 (automatic), 1 or 2",
-         n.threads);
+  v.need(n.threads >= 0 && n.threads <= 256, "numerics.threads",
+         "must be 0 (every core the job is given) or a count in [1, 256]", n.threads);
+  v.need(n.inner_steps >= 0 && n.inner_steps <= 100000, "numerics.inner_steps",
+         "must be 0 (automatic) or a count in [1, 100000]", n.inner_steps);
 
   const OutputSettings& o = c.output;
   v.need(finite_positive(o.end_time_s) && o.end_time_s <= 3600.0, "output.end_time_s",
@@ -250,6 +252,8 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.stability.max_overlap_fraction = c.numerics.max_overlap_fraction;
   ws.boulder_orientation = c.numerics.boulder_orientation;
   ws.threads = c.numerics.threads;
+  ws.time_step.multi_rate = c.numerics.multi_rate;
+  ws.time_step.inner_steps = c.numerics.inner_steps;
 
   const PileLayout pile = pile_layout(c);
   const BoulderFeedSettings feed = feed_settings(c, pile.release_x);

@@ -56,7 +56,9 @@ struct NumericsSettings {
   double max_overlap_fraction = 0.25;
   bool allow_above_critical = false;  // stability studies only
   bool boulder_orientation = false;   // integrate boulder orientation (output only)
-  int threads = 0;                    // 1 or 2; 0: two when the machine has them
+  int threads = 0;                    // 0: every core the job is given (World::prepare)
+  bool multi_rate = true;             // the frame on its own inner step (world/sub_cycler.h)
+  int inner_steps = 0;                // 0: automatic
 };
 
 struct OutputSettings {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "engine/core/result.h"
-#include "engine/world/structure.h"
+#include "engine/state/structure.h"
 #include "engine/world/world.h"
 
 namespace sabodem {

@@ -6,23 +6,53 @@
 #include <sstream>
 #include <vector>
 
+#include "engine/core/stability.h"
+
 namespace sabodem {
-
-double central_difference_critical_step(double w, double h) {
-  if (!(w > 0.0)) return std::numeric_limits<double>::infinity();
-  return 2.0 / w * (std::sqrt(1.0 + h * h) - h);
-}
-
 namespace {
-// The lightest mobile bodies of one material, and whether static elements (planes, fixed bodies)
-// of that material exist, so that body-body and body-wall pairs get their own estimate.
+
+// The lightest mobile bodies of one material and one kind (boulders, or structure elements), and
+// whether static elements (planes, fixed bodies) of the material exist, so that every kind of
+// pair gets its own estimate.
 struct Lightest {
-  double inv_mass = 0.0;   // largest 1/m of the material's mobile bodies
+  double inv_mass = 0.0;   // largest 1/m
   double rot = 0.0;        // largest 1/m + l^2/I (tangential mode)
   std::size_t mobile = 0;  // number of mobile bodies
-  bool boulder = false;    // a boulder has this material (so it takes part in contacts)
-  bool has_static = false;
 };
+
+struct Limit {
+  double dt = std::numeric_limits<double>::infinity();
+  std::string by;
+  void consider(const CriticalStep& c, const std::string& what) {
+    if (c.dt_s < dt) {
+      dt = c.dt_s;
+      by = what + " (" + c.mode + ")";
+    }
+  }
+};
+
+CriticalStep law_critical_step(const ContactModel& model, const PairInertia& m) {
+  return std::visit(
+      [&](const auto& params) {
+        using Params = std::decay_t<decltype(params)>;
+        CriticalStep out;
+        for_each_law_index([&](auto law) {
+          using Law = LawAt<decltype(law)::value>;
+          if constexpr (std::is_same_v<typename Law::Params, Params>)
+            out = Law::critical_step(params, m);
+        });
+        return out;
+      },
+      model);
+}
+
+std::string seconds(double s) {
+  std::ostringstream os;
+  os.precision(3);
+  os << s << " s";
+  return os.str();
+}
+
 }  // namespace
 
 Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Plane>& planes,
@@ -31,19 +61,19 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
   const double inf = std::numeric_limits<double>::infinity();
   TimeStepReport rep;
   const int nm = laws.material_count();
-  std::vector<Lightest> light(static_cast<std::size_t>(nm));
+  std::vector<Lightest> boulder(static_cast<std::size_t>(nm)), element(boulder);
+  std::vector<char> has_static(static_cast<std::size_t>(nm), 0);
   for (std::size_t i = 0; i < b.size(); ++i) {
     if (b.kind[i] == BodyKind::kAnchor) continue;
     const int m = b.material[i];
     if (m >= nm)
       return Error::invalid("material",
                             "body material id " + std::to_string(m) + " has no contact law");
-    Lightest& l = light[m];
-    if (b.kind[i] == BodyKind::kBoulder) l.boulder = true;
     if (b.inv_mass[i] == 0.0) {
-      l.has_static = true;
+      has_static[m] = 1;
       continue;
     }
+    Lightest& l = b.kind[i] == BodyKind::kBoulder ? boulder[m] : element[m];
     ++l.mobile;
     // a tangential force at the surface also turns the body: about a cylinder's axis with the
     // lever r, about its transverse axes with a lever up to sqrt(h^2 + r^2)
@@ -55,72 +85,134 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
   }
   for (const Plane& p : planes) {
     if (p.material >= nm) return Error::invalid("material", "plane material has no contact law");
-    light[p.material].has_static = true;
+    has_static[p.material] = 1;
   }
 
-  rep.contact_critical_s = inf;
-  auto consider = [&](const ContactParams& p, double inv_m, double rot) {
-    const double wn = std::sqrt(p.normal_stiffness * inv_m);
-    // damping ratio of the lightest pair; the mass-proportional part gamma m_eff adds gamma/(2 w)
-    const double hn = p.normal_damping_ratio + p.normal_damping_rate / (2.0 * wn);
-    const double dtn = central_difference_critical_step(wn, hn);
-    if (dtn < rep.contact_critical_s) {
-      rep.contact_critical_s = dtn;
-      rep.limited_by = "contacts (normal)";
-    }
-    if (p.tangential_stiffness > 0.0) {
-      const double wt = std::sqrt(p.tangential_stiffness * rot);
-      const double dtt = central_difference_critical_step(wt, p.tangential_damping_ratio);
-      if (dtt < rep.contact_critical_s) {
-        rep.contact_critical_s = dtt;
-        rep.limited_by = "contacts (tangential)";
+  // contact limits: the boulders' own (boulder-boulder, boulder-static) and against elements
+  Limit slow, fast;
+  bool any_boulder = false;
+  for (int ma = 0; ma < nm; ++ma) {
+    const Lightest& a = boulder[ma];
+    if (a.mobile == 0) continue;
+    any_boulder = true;
+    for (int mb = 0; mb < nm; ++mb) {
+      const ContactModel& law = laws.model(ma, mb);
+      const std::size_t others = boulder[mb].mobile - (ma == mb ? 1 : 0);
+      if (boulder[mb].mobile > 0 && others > 0) {  // two mobile boulders
+        PairInertia m;
+        m.inv_mass_sum = a.inv_mass + boulder[mb].inv_mass;
+        m.rotation_sum = a.rot + boulder[mb].rot;
+        slow.consider(law_critical_step(law, m), "contacts");
+      }
+      if (has_static[mb]) {  // against a wall or a fixed element
+        PairInertia m;
+        m.inv_mass_sum = a.inv_mass;
+        m.rotation_sum = a.rot;
+        slow.consider(law_critical_step(law, m), "contacts");
+      }
+      if (element[mb].mobile > 0) {  // against a mobile structure element
+        PairInertia m;
+        m.inv_mass_sum = a.inv_mass + element[mb].inv_mass;
+        m.rotation_sum = a.rot + element[mb].rot;
+        fast.consider(law_critical_step(law, m), "structure contacts");
       }
     }
-  };
-  for (int ma = 0; ma < nm; ++ma) {
-    if (!light[ma].boulder || light[ma].mobile == 0) continue;
-    for (int mb = 0; mb < nm; ++mb) {
-      const ContactParams& p = laws.get(ma, mb);
-      const std::size_t others = light[mb].mobile - (ma == mb ? 1 : 0);
-      if (light[mb].mobile > 0 && others > 0)  // two mobile bodies
-        consider(p, light[ma].inv_mass + light[mb].inv_mass, light[ma].rot + light[mb].rot);
-      if (light[mb].has_static)  // against a wall or fixed element
-        consider(p, light[ma].inv_mass, light[ma].rot);
-    }
   }
+  // A lone boulder with nothing slow to meet still needs an outer step: the one a wall under its
+  // own material's law would ask for.
+  if (any_boulder && !std::isfinite(slow.dt))
+    for (int ma = 0; ma < nm; ++ma)
+      if (boulder[ma].mobile > 0) {
+        PairInertia m;
+        m.inv_mass_sum = boulder[ma].inv_mass;
+        m.rotation_sum = boulder[ma].rot;
+        slow.consider(law_critical_step(laws.model(ma, ma), m), "contacts");
+      }
+  rep.contact_critical_s = slow.dt;
+  rep.structure_critical_s = fast.dt;
 
-  rep.spring_critical_s = inf;
+  Limit frame;
   rep.spring_bound_s = inf;
   if (!springs.empty()) {
     const ConnectSprings::Mode top = springs.highest_mode(b);
     const double zeta = std::max(top.damping_ratio, springs.max_damping_ratio());
-    rep.spring_critical_s = central_difference_critical_step(top.frequency, zeta);
+    frame.dt = central_difference_critical_step(top.frequency, zeta);
+    frame.by = "connect springs";
     rep.spring_bound_s = central_difference_critical_step(springs.max_frequency(b), zeta);
   }
+  rep.spring_critical_s = frame.dt;
 
-  rep.critical_s = std::min(rep.contact_critical_s, rep.spring_critical_s);
-  if (rep.spring_critical_s < rep.contact_critical_s) rep.limited_by = "connect springs";
+  const double cf = s.contact_fraction, sf = s.spring_fraction;
+  // the inner step's stability limit, and the step its fractions allow
+  const Limit inner = fast.dt < frame.dt ? fast : frame;
+  const double inner_max = std::min(cf * fast.dt, sf * frame.dt);
+  const double outer_max = cf * slow.dt;
+  const bool split = s.multi_rate && any_boulder && std::isfinite(inner_max) &&
+                     (s.fixed_s > 0.0 ? s.fixed_s : outer_max) > inner_max;
 
-  const double auto_dt = std::min(s.contact_fraction * rep.contact_critical_s,
-                                  s.spring_fraction * rep.spring_critical_s);
+  if (!split) {  // single-rate: everything on one step
+    rep.critical_s = std::min(slow.dt, inner.dt);
+    rep.limited_by = slow.dt <= inner.dt ? slow.by : inner.by;
+    const double auto_dt = std::min(outer_max, inner_max);
+    if (s.fixed_s > 0.0) {
+      rep.fixed = true;
+      rep.dt_s = s.fixed_s;
+      if (s.fixed_s > rep.critical_s && !s.allow_above_critical) {
+        std::ostringstream os;
+        os.precision(3);
+        os << "must be <= the stability limit " << rep.critical_s << " s (" << rep.limited_by
+           << "), got " << s.fixed_s << " s; leave it 0 to choose " << auto_dt << " s";
+        return Error::invalid("numerics.time_step_s", os.str());
+      }
+    } else {
+      if (!std::isfinite(auto_dt))
+        return Error::invalid("numerics.time_step_s",
+                              "cannot be chosen automatically: the scene has no springs or "
+                              "contacts; give a fixed time step");
+      rep.dt_s = auto_dt;
+    }
+    rep.inner_dt_s = rep.dt_s;
+    rep.inner_steps = 1;
+    rep.inner_critical_s = rep.critical_s;
+    rep.inner_limited_by = rep.limited_by;
+    rep.margin = rep.inner_margin = rep.dt_s / rep.critical_s;
+    return rep;
+  }
+
+  // multi-rate
+  rep.multi_rate = true;
+  rep.critical_s = slow.dt;
+  rep.limited_by = slow.by;
+  rep.inner_critical_s = inner.dt;
+  rep.inner_limited_by = inner.by;
   if (s.fixed_s > 0.0) {
     rep.fixed = true;
     rep.dt_s = s.fixed_s;
     if (s.fixed_s > rep.critical_s && !s.allow_above_critical) {
       std::ostringstream os;
       os.precision(3);
-      os << "must be <= the stability limit " << rep.critical_s << " s (" << rep.limited_by
-         << "), got " << s.fixed_s << " s; leave it 0 to choose " << auto_dt << " s";
+      os << "must be <= the boulders' stability limit " << rep.critical_s << " s ("
+         << rep.limited_by << "), got " << s.fixed_s << " s; leave it 0 to choose " << outer_max
+         << " s";
       return Error::invalid("numerics.time_step_s", os.str());
     }
   } else {
-    if (!std::isfinite(auto_dt))
-      return Error::invalid("numerics.time_step_s",
-                            "cannot be chosen automatically: the scene has no springs or "
-                            "contacts; give a fixed time step");
-    rep.dt_s = auto_dt;
+    rep.dt_s = outer_max;
+  }
+  const int needed = static_cast<int>(std::ceil(rep.dt_s / inner_max * (1.0 - 1e-12)));
+  rep.inner_steps = s.inner_steps > 0 ? s.inner_steps : std::max(1, needed);
+  rep.inner_dt_s = rep.dt_s / rep.inner_steps;
+  if (rep.inner_dt_s > rep.inner_critical_s && !s.allow_above_critical) {
+    const int stable = static_cast<int>(std::ceil(rep.dt_s / rep.inner_critical_s));
+    std::ostringstream os;
+    os << "must be at least " << stable << " for an outer step of " << seconds(rep.dt_s) << ": "
+       << rep.inner_steps << " make an inner step of " << seconds(rep.inner_dt_s)
+       << ", above the stability limit " << seconds(rep.inner_critical_s) << " ("
+       << rep.inner_limited_by << "); leave it 0 to choose " << std::max(1, needed);
+    return Error::invalid("numerics.inner_steps", os.str());
   }
   rep.margin = rep.dt_s / rep.critical_s;
+  rep.inner_margin = rep.inner_dt_s / rep.inner_critical_s;
   return rep;
 }
 

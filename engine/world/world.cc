@@ -4,6 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
+
+#if defined(__linux__)
+#include <sched.h>
+#endif
 
 namespace sabodem {
 
@@ -39,11 +44,25 @@ Status World::supply_boulders() {
   return {};
 }
 
+namespace {
+// Cores this process may run on (its affinity mask: taskset, cgroup cpusets), at least one.
+int cores_available() {
+#if defined(__linux__)
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+#endif
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+}  // namespace
+
 Status World::prepare() {
   if (!(settings_.broad_phase.skin > 0.0))
     return Error::invalid("numerics.skin_m",
                           "must be > 0, got " + std::to_string(settings_.broad_phase.skin));
   if (!settings_.gravity.allFinite()) return Error::invalid("gravity", "must be finite");
+  if (settings_.threads < 0)
+    return Error::invalid("numerics.threads",
+                          "must be >= 0, got " + std::to_string(settings_.threads));
   grid_ = NeighbourGrid(settings_.broad_phase);
   joints_.build(bodies_);
   evaluator_.prepare(structure_, springs_, bodies_, settings_.gravity);
@@ -52,17 +71,19 @@ Status World::prepare() {
   // Boulders a source will add later must be covered by the step chosen now: choose it over a
   // copy of the store with each source's lightest boulder in it.
   Result<TimeStepReport> rep = Error{ErrorCode::kInternal, "time step not chosen", ""};
+  std::size_t expected_boulders = bodies_.size() - bodies_.boulder_begin();
   if (sources_.empty()) {
     rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
   } else {
     BodyStore with_sources = bodies_;
     // twice: two of the lightest boulders can meet each other
-    for (const auto& src : sources_)
+    for (const auto& src : sources_) {
+      expected_boulders += src->remaining();
       for (int copy = 0; copy < 2; ++copy) {
         auto id = with_sources.add(src->lightest());
         if (!id) return id.error();
       }
-
+    }
     rep = choose_time_step(with_sources, planes_, springs_, laws_, settings_.time_step);
   }
   if (!rep) return rep.error();
@@ -72,14 +93,16 @@ Status World::prepare() {
   for (std::size_t i = 0; i < bodies_.size(); ++i) kinetic_ += bodies_.kinetic_energy(i);
   energy_in_ = kinetic_;
   prepared_ = true;
-  // two threads pay off when both halves of a step have work: a structure and boulders
-  const bool both = bodies_.boulder_begin() > 0 &&
-                    (bodies_.size() > bodies_.boulder_begin() || !sources_.empty());
-  const int threads = settings_.threads > 0
-                          ? settings_.threads
-                          : (std::thread::hardware_concurrency() >= 2 && both ? 2 : 1);
+  // threads: what the settings give, or every core for a scene large enough to share
+  int threads = settings_.threads;
+  if (threads == 0) {
+    const auto wanted = static_cast<int>(
+        std::max<std::size_t>(1, (expected_boulders + bodies_.boulder_begin()) / 256));
+    threads = std::min(cores_available(), wanted);
+  }
   team_.reset();
-  if (threads >= 2 && both) team_ = std::make_unique<StepTeam>();
+  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads);
+  thread_results_.assign(static_cast<std::size_t>(threads), ThreadResult{});
   if (Status s = rebuild_neighbours(); !s) return s;
   // a scene may start with overlaps: their elastic energy is energy put in
   const ContactInputs in{planes_, laws_, joints_, settings_.periodic, report_.dt_s};
@@ -101,39 +124,125 @@ Status World::rebuild_neighbours() {
       bodies_.remove_boulder(i);
     }
   }
-  if (Status s = grid_.build(bodies_, planes_, settings_.periodic, cache_); !s) return s;
+  if (Status s = grid_.build(bodies_, planes_, settings_.periodic, laws_, cache_); !s) return s;
   cache_.restore_history(bodies_);
-  prepare_dashpots(bodies_, planes_, laws_, cache_);
+  prepare_coefficients(bodies_, planes_, laws_, cache_);
+  sub_cycler_.classify(bodies_, cache_, step_class_);
+  inner_.assign(bodies_.size(), 0);
+  for (std::uint32_t i : sub_cycler_.inner_boulders()) inner_[i] = 1;
+  // The thread that also runs the structure's loop takes fewer boulders: the loop's time over the
+  // time of a unit of boulder work (a body or a pair), both as measured over the last steps. The
+  // split decides only who computes what, never a result, so it may follow the clock. Before any
+  // measurement: a spring or element pair about three units an inner step, a body one.
+  const std::size_t b0 = bodies_.boulder_begin(), n = bodies_.size();
+  double structure_work =
+      report_.inner_steps *
+      (3.0 * static_cast<double>(springs_.size() + cache_.size(PairKind::kBoulderCylinder) +
+                                 cache_.size(PairKind::kBoulderNode)) +
+       static_cast<double>(b0 + sub_cycler_.inner_boulders().size()));
+  if (unit_s_ > 0.0) structure_work = structure_s_ / unit_s_;
+  partition_.build(cache_, b0, n, inner_, threads(), structure_work);
+  contact_loads_.plane_blocks.assign((partition_.blocks() + 1) * planes_.size(), Vec3::Zero());
+  block_energy_.assign(partition_.blocks(), 0.0);
+  block_work_.assign(partition_.blocks(), 0.0);
   rebuild_due_ = false;
   return {};
 }
 
-void World::boulder_forces(double dt, ContactStats& stats) {
-  const std::size_t b0 = bodies_.boulder_begin(), n = bodies_.size();
-  const Vec3 g = settings_.gravity;
-  for (std::size_t i = b0; i < n; ++i) {
-    bodies_.force[i] = bodies_.mass[i] * g + bodies_.external_force[i];
-    bodies_.torque[i] = bodies_.external_torque[i];
-  }
-  for (auto& f : fields_) f->apply(bodies_, time_, dt, b0, n);
-  // kept apart: the energy budget counts the work of these forces
-  std::copy(bodies_.force.begin() + b0, bodies_.force.end(), body_force_.begin() + b0);
-  std::copy(bodies_.torque.begin() + b0, bodies_.torque.end(), body_torque_.begin() + b0);
-  const ContactInputs in{planes_, laws_, joints_, settings_.periodic, dt};
-  stats = solve_boulder_contacts(bodies_, cache_, in, contact_loads_);
+double World::crossing_fraction() const {
+  const std::size_t pairs = cache_.size(PairKind::kBoulderBoulder);
+  return pairs > 0 ? static_cast<double>(partition_.crossing_pairs()) / pairs : 0.0;
 }
 
-void World::structure_forces(double dt) {
-  const std::size_t b0 = bodies_.boulder_begin();
+void World::body_forces(std::size_t begin, std::size_t end, std::size_t slot, double dt) {
   const Vec3 g = settings_.gravity;
-  for (std::size_t i = 0; i < b0; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     bodies_.force[i] = bodies_.mass[i] * g + bodies_.external_force[i];
     bodies_.torque[i] = bodies_.external_torque[i];
   }
-  for (auto& f : fields_) f->apply(bodies_, time_, dt, 0, b0);
-  std::copy(bodies_.force.begin(), bodies_.force.begin() + b0, body_force_.begin());
-  std::copy(bodies_.torque.begin(), bodies_.torque.begin() + b0, body_torque_.begin());
-  springs_.compute(bodies_);
+  for (auto& f : fields_) f->apply(bodies_, time_, dt, begin, end, slot);
+  // kept apart: the energy budget counts the work of these forces
+  std::copy(bodies_.force.begin() + static_cast<std::ptrdiff_t>(begin),
+            bodies_.force.begin() + static_cast<std::ptrdiff_t>(end),
+            body_force_.begin() + static_cast<std::ptrdiff_t>(begin));
+  std::copy(bodies_.torque.begin() + static_cast<std::ptrdiff_t>(begin),
+            bodies_.torque.begin() + static_cast<std::ptrdiff_t>(end),
+            body_torque_.begin() + static_cast<std::ptrdiff_t>(begin));
+}
+
+// One thread's part of a step. Forces: thread 0 first takes the inner set (the boulders near the
+// structure: their body forces and contacts) and steps it with the structure through the inner
+// loop; then every thread takes the body forces and contacts of its own boulders. After the
+// barrier every thread adds the inner set's forces on its boulders and integrates them.
+void World::thread_step(int t, double dt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  ThreadResult& r = thread_results_[static_cast<std::size_t>(t)];
+  ThreadShare& share = partition_.share(t);
+  const std::size_t b0 = bodies_.boulder_begin();
+  const ContactInputs in{planes_, laws_, joints_, settings_.periodic, dt};
+  IntegrationInputs ii;
+  ii.dt = dt;
+  ii.method = settings_.rotation;
+  ii.periodic = settings_.periodic;
+  ii.boulder_orientation = settings_.boulder_orientation;
+  ii.body_force = &body_force_;
+  ii.body_torque = &body_torque_;
+  ii.reference_position = &grid_.reference_positions();
+  ii.reference_axis = &grid_.reference_axes();
+  ii.rebuild_distance = 0.5 * settings_.broad_phase.skin;
+
+  auto t1 = t0;
+  if (t == 0) {
+    structure_contacts_ = ContactStats{};
+    for (std::uint32_t i : sub_cycler_.inner_boulders())
+      body_forces(i, i + 1, partition_.inner_slot(), dt);
+    structure_contacts_ =
+        solve_inner_boulder_contacts(bodies_, cache_, in, partition_, inner_, contact_loads_);
+    body_forces(0, b0, partition_.inner_slot() + 1, dt);
+    SubCycleInputs si;
+    si.outer_dt = dt;
+    si.steps = report_.inner_steps;
+    si.integration = ii;
+    si.planes = &planes_;
+    si.laws = &laws_;
+    si.joints = &joints_;
+    si.periodic = settings_.periodic;
+    structure_stats_ =
+        sub_cycler_.advance(bodies_, springs_, cache_, si, contact_loads_, structure_contacts_);
+    t1 = Clock::now();
+  }
+  // this thread's boulders, the inner set's left out
+  for (std::size_t k0 = share.begin; k0 < share.end;) {
+    const std::size_t block = partition_.block_of(k0);
+    const std::size_t k1 = std::min<std::size_t>(share.end, b0 + (block + 1) * kBlock);
+    std::size_t from = k0;
+    for (std::size_t i = k0; i < k1; ++i) {
+      if (!inner_[i]) continue;
+      if (i > from) body_forces(from, i, block, dt);
+      from = i + 1;
+    }
+    if (k1 > from) body_forces(from, k1, block, dt);
+    k0 = k1;
+  }
+  r.contacts =
+      solve_boulder_contacts(bodies_, cache_, in, share, partition_, inner_, contact_loads_);
+  const auto t_range = Clock::now();
+  r.range_s = std::chrono::duration<double>(t_range - t1).count();
+  if (team_) team_->barrier();
+  const auto t2 = Clock::now();
+  commit_crossing_histories(cache_, share);
+  apply_partner_forces(bodies_, partition_, share);
+  const auto t_int = Clock::now();
+  r.integration = integrate_boulders(bodies_, ii, share.begin, share.end, step_class_,
+                                     report_.inner_dt_s, kBlock, block_energy_, block_work_);
+  r.range_s += std::chrono::duration<double>(Clock::now() - t_int).count();
+  if (t == 0) {
+    const auto t3 = Clock::now();
+    r.structure_s = std::chrono::duration<double>(t1 - t0).count();
+    r.forces_s = std::chrono::duration<double>(t2 - t1).count();
+    r.integrate_s = std::chrono::duration<double>(t3 - t2).count();
+  }
 }
 
 Status World::step() {
@@ -144,70 +253,62 @@ Status World::step() {
     if (!sources_.empty()) {
       if (Status s = supply_boulders(); !s) return s;
     }
-
     // the integrate pass of the previous step tracked how far bodies moved since the last build
     if (rebuild_due_ || grid_.reference_positions().size() != bodies_.size()) {
       if (Status s = rebuild_neighbours(); !s) return s;
     }
   }
-  const std::size_t n = bodies_.size(), b0 = bodies_.boulder_begin();
+  const std::size_t n = bodies_.size();
   body_force_.resize(n);
   body_torque_.resize(n);
-  ContactStats cs;
-  {
-    // Forces. With two threads the boulders' half (their body forces and their contacts with each
-    // other and the planes) and the structure's half (its body forces and connect springs) run
-    // at once; the profile then books both under "forces".
-    StageProfile::Scope scope(profile_, Stage::kForces);
-    for (auto& f : fields_) f->begin_step(bodies_, time_, dt);
-    if (team_) {
-      team_->run([&] { boulder_forces(dt, cs); }, [&] { structure_forces(dt); });
-    } else {
-      structure_forces(dt);
-      boulder_forces(dt, cs);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto& f : fields_) f->begin_step(bodies_, time_, dt, partition_.inner_slot() + 2);
+  if (team_) {
+    team_->run([&](int t) { thread_step(t, dt); });
+  } else {
+    thread_step(0, dt);
+  }
+  for (auto& f : fields_) f->end_step();
+  const ThreadResult& lead = thread_results_[0];
+  const double lead_s = lead.forces_s + lead.structure_s + lead.integrate_s;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // the lead thread's view, its start-up share booked to the forces
+  profile_.add(Stage::kForces, lead.forces_s + (wall - lead_s));
+  profile_.add(Stage::kStructure, lead.structure_s);
+  profile_.add(Stage::kIntegrate, lead.integrate_s);
+  if (team_) {  // what the load balance of the next rebuild goes by (exponential averages)
+    double range_s = 0.0, units = 0.0;
+    for (int t = 0; t < team_->size(); ++t) {
+      range_s += thread_results_[static_cast<std::size_t>(t)].range_s;
+      units += partition_.share(t).work;
     }
+    constexpr double kWeight = 0.02;
+    structure_s_ += kWeight * (lead.structure_s - structure_s_);
+    if (units > 0.0)
+      unit_s_ = unit_s_ > 0.0 ? unit_s_ + kWeight * (range_s / units - unit_s_) : range_s / units;
   }
-  {
-    // boulders meeting the structure: few pairs, touching both halves, one thread
-    StageProfile::Scope scope(profile_, Stage::kContacts);
-    const ContactInputs in{planes_, laws_, joints_, settings_.periodic, dt};
-    merge(cs, solve_structure_contacts(bodies_, cache_, in, contact_loads_));
-    last_max_overlap_ = cs.max_overlap_ratio;
-    last_worst_body_ = cs.worst_body;
-    last_touching_ = cs.touching;
-    last_structure_touching_ = cs.structure_touching;
+
+  // combine in a fixed order: the same totals for any thread count
+  ContactStats cs = structure_contacts_;
+  IntegrationStats is = structure_stats_;
+  for (const ThreadResult& r : thread_results_) {
+    merge(cs, r.contacts);
+    is.rebuild_due = is.rebuild_due || r.integration.rebuild_due;
+    if (r.integration.non_finite) is.note_non_finite(r.integration.non_finite_body);
   }
-  IntegrationStats is;
-  {
-    StageProfile::Scope scope(profile_, Stage::kIntegrate);
-    IntegrationInputs in;
-    in.dt = dt;
-    in.method = settings_.rotation;
-    in.periodic = settings_.periodic;
-    in.boulder_orientation = settings_.boulder_orientation;
-    in.body_force = &body_force_;
-    in.body_torque = &body_torque_;
-    in.reference_position = &grid_.reference_positions();
-    in.reference_axis = &grid_.reference_axes();
-    in.rebuild_distance = 0.5 * settings_.broad_phase.skin;
-    IntegrationStats a, b;
-    if (team_) {
-      team_->run([&] { a = integrate(bodies_, in, b0, n); },
-                 [&] { b = integrate(bodies_, in, 0, b0); });
-    } else {
-      b = integrate(bodies_, in, 0, b0);
-      a = integrate(bodies_, in, b0, n);
-    }
-    // merged in a fixed order: the same sums with one thread or two
-    is.kinetic_energy = b.kinetic_energy + a.kinetic_energy;
-    is.work = b.work + a.work;
-    is.rebuild_due = a.rebuild_due || b.rebuild_due;
-    is.non_finite = a.non_finite || b.non_finite;
-    is.non_finite_body = b.non_finite ? b.non_finite_body : a.non_finite_body;
-    kinetic_ = is.kinetic_energy;
-    energy_in_ += is.work;
-    rebuild_due_ = is.rebuild_due;
+  for (std::size_t k = 0; k < block_energy_.size(); ++k) {
+    is.kinetic_energy += block_energy_[k];
+    is.work += block_work_[k];
   }
+  contact_loads_.sum_plane_blocks(planes_.size());
+  sub_cycler_.settle(step_class_);
+  last_max_overlap_ = cs.max_overlap_ratio;
+  last_worst_body_ = cs.worst_body;
+  last_touching_ = cs.touching;
+  last_structure_touching_ = cs.structure_touching;
+  kinetic_ = is.kinetic_energy;
+  energy_in_ += is.work;
+  rebuild_due_ = is.rebuild_due;
   time_ = static_cast<double>(++steps_) * dt;
   {
     StageProfile::Scope scope(profile_, Stage::kObserve);
@@ -223,6 +324,10 @@ Status World::check_stability(const IntegrationStats& is) const {
     os << cause << " at step " << steps_ << " (t = " << time_ << " s): " << detail << "; time step "
        << report_.dt_s << " s, stability limit " << report_.critical_s << " s ("
        << report_.limited_by << ")";
+    if (report_.inner_steps > 1)
+      os << "; the structure's inner step " << report_.inner_dt_s << " s (" << report_.inner_steps
+         << " per step), its stability limit " << report_.inner_critical_s << " s ("
+         << report_.inner_limited_by << ")";
     return Status(Error{ErrorCode::kInstability, os.str(), ""});
   };
   if (is.non_finite) {

@@ -2,10 +2,13 @@
 // advances it. One step, always in this order (docs/architecture.md):
 //   0. supply      boulder sources (an inlet feed) add the boulders due by now
 //   1. neighbours  rebuild the candidate pair lists if some body moved half the skin
-//                  (carrying the spring history over; boulders that left the domain are dropped)
-//   2. forces      body forces: gravity, applied loads, water flow; connect springs
-//   3. contacts    narrow phase and contact law per pair type
-//   4. integrate   leapfrog translation and rotation
+//                  (carrying the spring history over; boulders that left the domain are dropped;
+//                  boulders sorted by cell and shared among the threads)
+//   2. forces      body forces (gravity, applied loads, water) and the boulders' own contacts,
+//                  every thread for its share of the boulders
+//   3. structure   the frame's inner loop: connect springs, boulder-element contacts and the
+//                  boulders near the structure, on the inner step (world/sub_cycler.h)
+//   4. integrate   leapfrog for the other boulders, beside the structure's loop
 //   5. observe     instability checks (NaN, energy budget, overlap)
 // Samples and snapshots are emitted by run() between steps.
 #pragma once
@@ -18,21 +21,23 @@
 #include "engine/bonds/connect_springs.h"
 #include "engine/broad_phase/neighbour_grid.h"
 #include "engine/contact/contact_cache.h"
-#include "engine/contact/contact_params.h"
+#include "engine/contact/contact_law_table.h"
 #include "engine/contact/contact_solver.h"
+#include "engine/contact/pair_partition.h"
 #include "engine/integrate/integrator.h"
 #include "engine/narrow_phase/joint_table.h"
 #include "engine/observe/load_evaluator.h"
 #include "engine/observe/observer.h"
 #include "engine/observe/stage_profile.h"
+#include "engine/state/body_force_field.h"
+#include "engine/state/body_store.h"
+#include "engine/state/boulder_source.h"
+#include "engine/state/periodicity.h"
+#include "engine/state/plane.h"
+#include "engine/state/structure.h"
 #include "engine/timestep/time_step.h"
-#include "engine/world/body_force_field.h"
-#include "engine/world/body_store.h"
-#include "engine/world/boulder_source.h"
-#include "engine/world/periodicity.h"
-#include "engine/world/plane.h"
-#include "engine/world/step_team.h"
-#include "engine/world/structure.h"
+#include "engine/world/sub_cycler.h"
+#include "engine/world/worker_team.h"
 
 namespace sabodem {
 
@@ -62,8 +67,9 @@ struct WorldSettings {
   Periodicity periodic;
   // Integrate boulders' orientation (spheres: it enters no force; only output wants it).
   bool boulder_orientation = false;
-  // 2: the structure and the boulders step on two threads at once (same result as 1, bit for
-  // bit); 0: two when the machine has them and the scene has both.
+  // Threads for a step. 0: as many as the cores this process may run on, fewer for a small scene
+  // (a quarter-thousand boulders per thread). The state after any step is bitwise the same for
+  // every thread count (Determinism.* in tests/verification).
   int threads = 0;
   // Boulders whose centre leaves this box are removed at the next neighbour rebuild (outflow);
   // leaving through hi.x counts as "downstream".
@@ -94,7 +100,6 @@ class World {
   const Structure& structure() const { return structure_; }
   ContactLawTable& laws() { return laws_; }
   const WorldSettings& settings() const { return settings_; }
-  WorldSettings& mutable_settings() { return settings_; }
   void add_force_field(std::unique_ptr<BodyForceField> field);
   // before prepare(): the time step then also covers the source's lightest boulder
   void add_boulder_source(std::unique_ptr<BoulderSource> source);
@@ -116,6 +121,10 @@ class World {
   const StageProfile& profile() const { return profile_; }
   StageProfile& profile() { return profile_; }
   std::size_t neighbour_builds() const { return grid_.builds(); }
+  int threads() const { return team_ ? team_->size() : 1; }
+  // the share of the boulder pairs two threads both compute (0 with one thread)
+  double crossing_fraction() const;
+  std::size_t inner_boulders() const { return sub_cycler_.inner_boulders().size(); }
   const ContactCache& contacts() const { return cache_; }
   const ContactLoads& contact_loads() const { return contact_loads_; }
   double energy_input() const { return energy_in_; }
@@ -131,9 +140,8 @@ class World {
   Status rebuild_neighbours();
   Status supply_boulders();
   Status check_stability(const IntegrationStats& is) const;
-  // the two halves of the force stage; each writes only to its own bodies
-  void boulder_forces(double dt, ContactStats& stats);
-  void structure_forces(double dt);
+  void thread_step(int t, double dt);
+  void body_forces(std::size_t begin, std::size_t end, std::size_t slot, double dt);
 
   WorldSettings settings_;
   ContactLawTable laws_;
@@ -149,11 +157,27 @@ class World {
   LoadEvaluator evaluator_;
   NeighbourGrid grid_;
   ContactCache cache_;
+  PairPartition partition_;
+  SubCycler sub_cycler_;
   TimeStepReport report_;
   StageProfile profile_;
   ContactLoads contact_loads_;
   std::vector<Vec3> body_force_, body_torque_;  // scratch: this step's non-contact forces
-  std::unique_ptr<StepTeam> team_;
+  std::vector<StepClass> step_class_;           // per body: which rate it steps on
+  std::vector<std::uint8_t> inner_;             // per body: 1 for the inner set's boulders
+  std::vector<double> block_energy_, block_work_;
+  // per thread: what its part of the step found
+  struct ThreadResult {
+    ContactStats contacts;
+    IntegrationStats integration;
+    double forces_s = 0.0, structure_s = 0.0, integrate_s = 0.0;
+    double range_s = 0.0;  // its own boulders' forces and integration, without waiting
+  };
+  double structure_s_ = 0.0, unit_s_ = 0.0;  // measured: the structure's loop, a unit of work
+  std::vector<ThreadResult> thread_results_;
+  IntegrationStats structure_stats_;
+  ContactStats structure_contacts_;
+  std::unique_ptr<WorkerTeam> team_;
   bool prepared_ = false;
   bool rebuild_due_ = true;
   double time_ = 0.0;

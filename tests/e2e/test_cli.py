@@ -69,8 +69,10 @@ class Cli(unittest.TestCase):
         self.assertEqual(rc, 3)                                                   # invalid case
         self.assertIn("flow.depth_m", err)
         self.assertEqual(cli("--server", "127.0.0.1:1", "list")[0], 7)            # unreachable
+        # one rate: the dam's frame takes the 2e-4 s step too, 60 times its limit
         unstable = lib.write_case(self.tmp, lib.small_case(
-            0.2, numerics={"time_step_s": 2e-4, "allow_above_critical": True}), "unstable.json")
+            0.2, numerics={"time_step_s": 2e-4, "allow_above_critical": True,
+                           "multi_rate": False}), "unstable.json")
         with lib.Server(extra=["--workers", "1", "--max-queue", "1"]) as srv:
             rc, _, err = cli("run", unstable, "--out", f"{self.tmp}/u", server=srv.address)
             self.assertEqual(rc, 4, err)                                          # job failed

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "engine/world/body_force_field.h"
+#include "engine/state/body_force_field.h"
 #include "engine/world/world.h"
 
 namespace sabodem::testing {
@@ -15,7 +15,8 @@ class StructureDrag : public BodyForceField {
       : rate_(rate_per_s), all_(boulders_too) {}
   void set_rate(double rate_per_s) { rate_ = rate_per_s; }
   const char* name() const override { return "structure drag"; }
-  void apply(BodyStore& b, double, double, std::size_t begin, std::size_t end) override {
+  void apply(BodyStore& b, double, double, std::size_t begin, std::size_t end,
+             std::size_t) override {
     if (rate_ == 0.0) return;
     if (!all_) end = std::min(end, b.boulder_begin());
     for (std::size_t i = begin; i < end; ++i) {

@@ -29,9 +29,11 @@ PairSet brute_force(const BodyStore& b, const Periodicity& per, double skin) {
 
 PairSet listed(const ContactCache& c) {
   PairSet out;
-  for (const PairList* l : {&c.sphere_sphere, &c.sphere_cylinder})
-    for (std::size_t p = 0; p < l->size(); ++p)
-      out.insert({std::min(l->a[p], l->b[p]), std::max(l->a[p], l->b[p])});
+  for (PairKind kind : {PairKind::kBoulderBoulder, PairKind::kBoulderCylinder})
+    c.for_each_list(kind, [&](const auto& l) {
+      for (std::size_t p = 0; p < l.size(); ++p)
+        out.insert({std::min(l.a[p], l.b[p]), std::max(l.a[p], l.b[p])});
+    });
   return out;
 }
 
@@ -50,10 +52,20 @@ TEST(NeighbourGrid, FindsExactlyTheBruteForcePairs) {
     if (periodic) per.length_x = 0.5;
     NeighbourGrid grid(BroadPhaseSettings{0.004});
     ContactCache cache;
-    ASSERT_TRUE(grid.build(w.bodies(), {}, per, cache).ok());
+    // the build sorts the boulders by cell: the brute force runs on the store as it left it
+    ASSERT_TRUE(grid.build(w.bodies(), {}, per, ContactLawTable(), cache).ok());
     EXPECT_EQ(listed(cache), brute_force(w.bodies(), per, 0.004)) << "periodic " << periodic;
-    EXPECT_EQ(listed(cache).size(), cache.sphere_sphere.size() + cache.sphere_cylinder.size())
+    EXPECT_EQ(listed(cache).size(),
+              cache.size(PairKind::kBoulderBoulder) + cache.size(PairKind::kBoulderCylinder))
         << "no pair listed twice";
+    // boulder pairs come from their lower index, grouped by it in ascending order
+    const auto& ss = cache.set<LinearSpringDashpot>()[PairKind::kBoulderBoulder];
+    for (std::size_t p = 0; p < ss.size(); ++p) {
+      EXPECT_LT(ss.a[p], ss.b[p]);
+      if (p > 0) {
+        EXPECT_LE(ss.a[p - 1], ss.a[p]);
+      }
+    }
   }
 }
 
@@ -67,13 +79,13 @@ TEST(ContactCache, HistorySurvivesRebuildAndRemoval) {
   w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
   const std::uint32_t a = add_sphere(w, Vec3(0, 0, 0.0175), 0.0175, Vec3(0.3, 0, 0));
   add_sphere(w, Vec3(0.5, 0, 0.5), 0.0175, Vec3(5, 0, 0));  // will fly out of the domain
+  const std::uint32_t id_a = w.bodies().id[a];
   ASSERT_TRUE(w.prepare().ok());
   for (int i = 0; i < 3000; ++i) ASSERT_TRUE(w.step().ok());
-  const std::uint32_t id_a = w.bodies().id[a];
   const auto shear_of_a = [&]() {
-    const PairList& l = w.contacts().sphere_plane;
+    const auto& l = w.contacts().set<LinearSpringDashpot>()[PairKind::kBoulderPlane];
     for (std::size_t p = 0; p < l.size(); ++p)
-      if (w.bodies().id[l.a[p]] == id_a && l.touching[p]) return l.shear[p];
+      if (w.bodies().id[l.a[p]] == id_a && l.touching[p]) return l.history[p].shear;
     return Vec3(Vec3::Zero());
   };
   const Vec3 before = shear_of_a();

@@ -78,8 +78,8 @@ TEST(WaterFlow, BuoyancyIsHydrostaticNormalToTheBedInUniformFlow) {
   const double r = 0.017;
   add_sphere(w, Vec3(1.0, 0.0, 0.05), r);  // centre 5 cm above the bed: under water
   BodyStore& b = w.bodies();
-  f.begin_step(b, 0.0, 1e-6);
-  f.apply(b, 0.0, 1e-6, 0, b.size());
+  f.begin_step(b, 0.0, 1e-6, 1);
+  f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
   const double v = 4.0 / 3.0 * kPi * r * r * r;
   EXPECT_NEAR(b.force[0].z(), 1000.0 * v * 9.81 * std::cos(th), 1e-12);
   EXPECT_NEAR(b.force[0].x(), 0.0, 1e-15);  // no push along the bed

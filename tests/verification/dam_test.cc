@@ -106,9 +106,11 @@ struct Hit {
 Hit hit_column(double h, bool fixed_column) {
   const double L = 0.13, r = 0.0175, v0 = 1.0;
   // the flexible column's springs set a fine step; against a fixed one, resolve the contact
-  // with 2000 steps
-  World w(settings(Vec3::Zero(), fixed_column ? 5e-7 : 0.0),
-          ContactLawTable(1, frictionless(1e6, h)));
+  // with 2000 steps. One rate: the contact is read once per step, and every step is the frame's
+  // (the multi-rate step is checked against this one in multi_rate_test.cc).
+  WorldSettings ws = settings(Vec3::Zero(), fixed_column ? 5e-7 : 0.0);
+  ws.time_step.multi_rate = false;
+  World w(ws, ContactLawTable(1, frictionless(1e6, h)));
   FrameDesc d;
   d.damping_ratio = 0.02;
   d.nodes = {{Vec3::Zero(), NodeSupport::kFixed}, {Vec3(0, 0, L), NodeSupport::kFixed}};

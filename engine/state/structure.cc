@@ -1,4 +1,4 @@
-#include "engine/world/structure.h"
+#include "engine/state/structure.h"
 
 namespace sabodem {
 

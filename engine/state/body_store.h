@@ -46,6 +46,15 @@ class BodyStore {
 
   // Removes boulder i (swap with the last body). Returns false for a non-boulder.
   bool remove_boulder(std::size_t i);
+  // Reorders the boulders: the boulder at index order[k] moves to boulder_begin() + k. `order` is
+  // a permutation of [boulder_begin(), size()). The neighbour stage sorts boulders by cell so that
+  // a thread's share is a compact region of space and its pairs sit close in memory.
+  void permute_boulders(const std::vector<std::uint32_t>& order);
+  // Index of the body with stable id `id`, or UINT32_MAX when it has left the scene. Indices
+  // change when boulders are removed or reordered; ids never do.
+  std::uint32_t index_of(std::uint32_t id) const {
+    return id < index_of_id_.size() ? index_of_id_[id] : UINT32_MAX;
+  }
 
   // World-frame inverse inertia tensor of body i (R I^-1 R^T).
   Mat3 inv_inertia_world(std::size_t i) const;
@@ -86,6 +95,12 @@ class BodyStore {
   std::vector<Vec3> external_torque;
 
  private:
+  // Calls f(column) for every per-body column, hot and cold: the one list of them, so reserve,
+  // removal and reordering can never miss one.
+  template <class F>
+  void for_each_column(F&& f);
+
+  std::vector<std::uint32_t> index_of_id_;
   std::size_t boulder_begin_ = 0;
   std::uint32_t next_id_ = 0;
   bool any_boulder_ = false;

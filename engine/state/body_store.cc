@@ -1,7 +1,8 @@
-#include "engine/world/body_store.h"
+#include "engine/state/body_store.h"
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 namespace sabodem {
 namespace {
@@ -14,31 +15,36 @@ Vec3 momentum_of(const Quat& q, const Vec3& inertia, const Vec3& w) {
 }
 }  // namespace
 
+template <class F>
+void BodyStore::for_each_column(F&& f) {
+  f(position);
+  f(velocity);
+  f(angular_velocity);
+  f(angular_momentum);
+  f(force);
+  f(torque);
+  f(orientation);
+  f(rotation);
+  f(axis);
+  f(radius);
+  f(half_length);
+  f(inv_mass);
+  f(inv_inertia_body);
+  f(shape);
+  f(mass);
+  f(inertia_body);
+  f(id);
+  f(kind);
+  f(material);
+  f(member);
+  f(node_start);
+  f(node_end);
+  f(external_force);
+  f(external_torque);
+}
+
 void BodyStore::reserve(std::size_t n) {
-  position.reserve(n);
-  velocity.reserve(n);
-  angular_velocity.reserve(n);
-  angular_momentum.reserve(n);
-  force.reserve(n);
-  torque.reserve(n);
-  orientation.reserve(n);
-  rotation.reserve(n);
-  axis.reserve(n);
-  radius.reserve(n);
-  half_length.reserve(n);
-  inv_mass.reserve(n);
-  inv_inertia_body.reserve(n);
-  shape.reserve(n);
-  mass.reserve(n);
-  inertia_body.reserve(n);
-  id.reserve(n);
-  kind.reserve(n);
-  material.reserve(n);
-  member.reserve(n);
-  node_start.reserve(n);
-  node_end.reserve(n);
-  external_force.reserve(n);
-  external_torque.reserve(n);
+  for_each_column([n](auto& column) { column.reserve(n); });
 }
 
 Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
@@ -54,6 +60,8 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
   if (!finite(d.position) || !finite(d.velocity) || !finite(d.angular_velocity) ||
       !d.orientation.coeffs().allFinite())
     return Error::invalid("position", "must be finite");
+  if (d.kind == BodyKind::kBoulder && d.shape != Shape::kSphere)
+    return Error::invalid("shape", "boulders are spheres");
   if (d.kind == BodyKind::kBoulder) {
     any_boulder_ = true;
   } else if (any_boulder_) {
@@ -93,6 +101,7 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
   shape.push_back(d.shape);
   mass.push_back(m);
   inertia_body.push_back(inertia);
+  index_of_id_.push_back(static_cast<std::uint32_t>(size() - 1));
   id.push_back(next_id_++);
   kind.push_back(d.kind);
   material.push_back(d.material);
@@ -108,35 +117,25 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
 bool BodyStore::remove_boulder(std::size_t i) {
   if (i >= size() || kind[i] != BodyKind::kBoulder) return false;
   const std::size_t last = size() - 1;
-  auto move_last = [&](auto& column) {
+  index_of_id_[id[i]] = UINT32_MAX;
+  if (i != last) index_of_id_[id[last]] = static_cast<std::uint32_t>(i);
+  for_each_column([i, last](auto& column) {
     column[i] = column[last];
     column.pop_back();
-  };
-  move_last(position);
-  move_last(velocity);
-  move_last(angular_velocity);
-  move_last(angular_momentum);
-  move_last(force);
-  move_last(torque);
-  move_last(orientation);
-  move_last(rotation);
-  move_last(axis);
-  move_last(radius);
-  move_last(half_length);
-  move_last(inv_mass);
-  move_last(inv_inertia_body);
-  move_last(shape);
-  move_last(mass);
-  move_last(inertia_body);
-  move_last(id);
-  move_last(kind);
-  move_last(material);
-  move_last(member);
-  move_last(node_start);
-  move_last(node_end);
-  move_last(external_force);
-  move_last(external_torque);
+  });
   return true;
+}
+
+void BodyStore::permute_boulders(const std::vector<std::uint32_t>& order) {
+  const std::size_t b0 = boulder_begin_;
+  for_each_column([&](auto& column) {
+    using Column = std::remove_reference_t<decltype(column)>;
+    // one scratch column per type, kept between calls: a rebuild allocates nothing
+    static thread_local Column scratch;
+    scratch.assign(column.begin() + static_cast<std::ptrdiff_t>(b0), column.end());
+    for (std::size_t k = 0; k < order.size(); ++k) column[b0 + k] = scratch[order[k] - b0];
+  });
+  for (std::size_t i = b0; i < size(); ++i) index_of_id_[id[i]] = static_cast<std::uint32_t>(i);
 }
 
 Mat3 BodyStore::inv_inertia_world(std::size_t i) const {

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "engine/world/body_store.h"
+#include "engine/state/body_store.h"
 
 namespace sabodem {
 

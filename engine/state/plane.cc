@@ -1,4 +1,4 @@
-#include "engine/world/plane.h"
+#include "engine/state/plane.h"
 
 namespace sabodem {
 

@@ -1,0 +1,79 @@
+// The contact law as an extension point. The pair loops (contact_solver), the contact cache, the
+// time step and the energy budget are templates over a law type; nothing outside a law's own
+// file pair knows its formulas. A law is a struct with:
+//
+//   using Params = ...;          // what a case gives per material pair (validated by the mapping)
+//   struct History {...};        // per-pair state carried from step to step; value-initialised =
+//                                // a fresh contact; `flipped()` = the same state seen from the
+//                                // other body (pairs may come back in the other order)
+//   struct Coefficients {...};   // per-pair constants set at each neighbour rebuild (dashpots
+//                                // from the pair's masses), so a step does no square roots for
+//                                them
+//   static Coefficients coefficients(const Params&, const PairInertia&);
+//   static ContactResponse respond(const Params&, const Coefficients&, const ContactKinematics&,
+//                                  double dt, History&);        // force, updates the history
+//   static double elastic_energy(const Params&, const Coefficients&, double overlap,
+//                                const History&);               // stored now [J]
+//   static CriticalStep critical_step(const Params&, const PairInertia&);  // its stiffest mode
+//
+// A second law is one new file pair plus its case message: add it to ContactLaws below and to the
+// params variant of ContactLawTable; the loops, the cache and the time step pick it up. Pairs are
+// bucketed by law at each rebuild, so every loop runs one law's kernel with no per-pair dispatch.
+#pragma once
+
+#include <cstddef>
+#include <tuple>
+
+#include "engine/core/math.h"
+
+namespace sabodem {
+
+// Relative motion of one touching pair, as the narrow phase and the bodies give it.
+struct ContactKinematics {
+  Vec3 normal;            // unit, from body b towards body a
+  double overlap;         // > 0 when touching [m]
+  Vec3 velocity;          // velocity of a relative to b at the contact point
+  Vec3 angular_velocity;  // omega_a - omega_b (rolling resistance only)
+};
+
+struct ContactResponse {
+  Vec3 force = Vec3::Zero();           // on body a (b gets the opposite) at the contact point
+  Vec3 rolling_torque = Vec3::Zero();  // on body a (b gets the opposite)
+  double normal_force = 0.0;           // >= 0
+  bool sliding = false;
+};
+
+// What a pair's dynamics depend on besides the law: masses, inertias and radii.
+struct PairInertia {
+  double m_eff = 0.0;         // 1/(1/m_a + 1/m_b), m_a against a wall or fixed body
+  double inv_mass_sum = 0.0;  // 1/m_a + 1/m_b: the normal mode (w^2 = k * this)
+  double rotation_sum = 0.0;  // sum of 1/m + l^2/I: the tangential mode with the turning
+  double i_eff = 0.0;         // rolling inertia, 1/(1/I_a + 1/I_b)
+  double r_eff = 0.0;         // R_a R_b / (R_a + R_b), R_a against a wall
+};
+
+// The explicit (central-difference) stability limit a law's stiffest mode sets, and which mode.
+struct CriticalStep {
+  double dt_s = 0.0;
+  const char* mode = "";  // "normal", "tangential", ...
+};
+
+class LinearSpringDashpot;  // engine/contact/linear_spring_dashpot.h
+
+// Every law the engine knows, in the order of the params variant's alternatives.
+using ContactLaws = std::tuple<LinearSpringDashpot>;
+constexpr std::size_t kLawCount = std::tuple_size_v<ContactLaws>;
+template <std::size_t I>
+using LawAt = std::tuple_element_t<I, ContactLaws>;
+
+// Calls f(std::integral_constant<std::size_t, I>{}) for every law index I, in order.
+template <class F, std::size_t... I>
+void for_each_law_index(F&& f, std::index_sequence<I...>) {
+  (f(std::integral_constant<std::size_t, I>{}), ...);
+}
+template <class F>
+void for_each_law_index(F&& f) {
+  for_each_law_index(f, std::make_index_sequence<kLawCount>{});
+}
+
+}  // namespace sabodem

@@ -1,0 +1,80 @@
+#include "engine/world/worker_team.h"
+
+namespace sabodem {
+namespace {
+constexpr int kSpins = 20000;  // ~20-50 us of spinning before sleeping
+
+inline void relax_cpu() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Waits until `value` differs from `old`: spin first, then sleep in the kernel.
+inline std::uint64_t await_change(std::atomic<std::uint64_t>& value, std::uint64_t old) {
+  for (int i = 0; i < kSpins; ++i) {
+    const std::uint64_t v = value.load(std::memory_order_acquire);
+    if (v != old) return v;
+    relax_cpu();
+  }
+  for (;;) {
+    value.wait(old, std::memory_order_acquire);
+    const std::uint64_t v = value.load(std::memory_order_acquire);
+    if (v != old) return v;
+  }
+}
+}  // namespace
+
+WorkerTeam::WorkerTeam(int threads) : size_(threads < 1 ? 1 : threads) {
+  helpers_.reserve(static_cast<std::size_t>(size_ - 1));
+  for (int t = 1; t < size_; ++t) helpers_.emplace_back([this, t] { loop(t); });
+}
+
+WorkerTeam::~WorkerTeam() {
+  stop_.store(true, std::memory_order_release);
+  started_.fetch_add(1, std::memory_order_acq_rel);
+  started_.notify_all();
+  for (std::thread& h : helpers_) h.join();
+}
+
+void WorkerTeam::loop(int t) {
+  std::uint64_t seen = 0;
+  for (;;) {
+    seen = await_change(started_, seen);
+    if (stop_.load(std::memory_order_acquire)) return;
+    (*task_)(t);
+    if (running_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      done_.store(seen, std::memory_order_release);
+      done_.notify_one();
+    }
+  }
+}
+
+void WorkerTeam::run(const std::function<void(int)>& f) {
+  if (size_ == 1) {
+    f(0);
+    return;
+  }
+  task_ = &f;
+  running_.store(size_ - 1, std::memory_order_relaxed);
+  const std::uint64_t ticket = started_.load(std::memory_order_relaxed) + 1;
+  started_.store(ticket, std::memory_order_release);
+  started_.notify_all();
+  f(0);
+  std::uint64_t done = done_.load(std::memory_order_acquire);
+  while (done != ticket) done = await_change(done_, done);
+}
+
+void WorkerTeam::barrier() {
+  if (size_ == 1) return;
+  const std::uint64_t generation = barrier_generation_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
+    arrived_.store(0, std::memory_order_relaxed);
+    barrier_generation_.store(generation + 1, std::memory_order_release);
+    barrier_generation_.notify_all();
+    return;
+  }
+  await_change(barrier_generation_, generation);
+}
+
+}  // namespace sabodem

@@ -36,6 +36,10 @@ sabodem_test(engine_unit unit
 # Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).
 add_executable(bench_engine bench/bench_engine.cc bench/chute_scene.cc)
 target_link_libraries(bench_engine PRIVATE sabodem_engine)
+if(SABODEM_BUILD_SERVER)  # --case: read a case file through the service's parser
+  target_link_libraries(bench_engine PRIVATE sabodem_server_lib)
+  target_compile_definitions(bench_engine PRIVATE SABODEM_BENCH_CASES)
+endif()
 target_include_directories(bench_engine PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})
 

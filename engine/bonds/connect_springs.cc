@@ -98,14 +98,19 @@ Result<std::uint32_t> ConnectSprings::add(const BodyStore& bs, const ConnectSpri
   local_moment.emplace_back(Vec3::Zero());
   force.emplace_back(Vec3::Zero());
   moment.emplace_back(Vec3::Zero());
+  tangent_.emplace_back();
   return static_cast<std::uint32_t>(a.size() - 1);
 }
 
 void ConnectSprings::compute(const BodyStore& bs, std::vector<Vec3>& force_out,
                              std::vector<Vec3>& torque_out) {
-  const std::size_t n = a.size();
-  tangent_.resize(n);
-  for (std::size_t s = 0; s < n; ++s) {
+  compute(bs, force_out, torque_out, 0, a.size());
+}
+
+void ConnectSprings::compute(const BodyStore& bs, std::vector<Vec3>& force_out,
+                             std::vector<Vec3>& torque_out, std::size_t begin, std::size_t end) {
+  const std::size_t n = std::min(end, a.size());
+  for (std::size_t s = begin; s < n; ++s) {
     const std::uint32_t ia = a[s], ib = b[s];
     const Mat3& ra = bs.rotation[ia];
     const Mat3& rb = bs.rotation[ib];
@@ -172,9 +177,9 @@ ConnectSprings::Sym3 ConnectSprings::Sym3::of(const Mat3& f, const Vec3& d) {
 void ConnectSprings::compute_increment(const BodyStore& bs, const std::vector<Vec3>& dx,
                                        const std::vector<Vec3>& dtheta,
                                        std::vector<Vec3>& force_out, std::vector<Vec3>& torque_out,
-                                       bool record) {
-  const std::size_t n = a.size();
-  for (std::size_t s = 0; s < n; ++s) {
+                                       bool record, std::size_t begin, std::size_t end) {
+  const std::size_t n = std::min(end, a.size());
+  for (std::size_t s = begin; s < n; ++s) {
     const std::uint32_t ia = a[s], ib = b[s];
     const Tangent& tg = tangent_[s];
     // the attachment points' relative motion and the relative rotation, to first order

@@ -84,6 +84,9 @@ class ConnectSprings {
   // per-spring forces, from the bodies' current positions and orientations (total kinematics:
   // any rotation). Also keeps each spring's tangent at this configuration for compute_increment.
   void compute(const BodyStore& bodies, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+  // The same for springs [begin, end) only (two threads share the frame's inner loop).
+  void compute(const BodyStore& bodies, std::vector<Vec3>& force, std::vector<Vec3>& torque,
+               std::size_t begin, std::size_t end);
 
   // The same forces for small motions since the last compute(): the springs linearised about the
   // configuration compute() saw (frames, arms and levers held), with each body's displacement
@@ -93,7 +96,8 @@ class ConnectSprings {
   // body turns by micro-radians. `record`: also store the per-spring results (for the loads).
   void compute_increment(const BodyStore& bodies, const std::vector<Vec3>& dx,
                          const std::vector<Vec3>& dtheta, std::vector<Vec3>& force,
-                         std::vector<Vec3>& torque, bool record);
+                         std::vector<Vec3>& torque, bool record, std::size_t begin = 0,
+                         std::size_t end = static_cast<std::size_t>(-1));
 
   // Upper bound on the highest natural frequency of the spring network (Gershgorin's circle
   // theorem on M^-1/2 K M^-1/2, K linearised at the current configuration) [rad/s].

@@ -5,7 +5,8 @@
 namespace sabodem {
 
 void PairPartition::build(const ContactCache& cache, std::size_t b0, std::size_t n,
-                          const std::vector<std::uint8_t>& inner, int threads, double first_extra) {
+                          const std::vector<std::uint8_t>& inner, int threads,
+                          const std::vector<double>& extra) {
   threads = std::max(1, threads);
   shares_.resize(static_cast<std::size_t>(threads));
   b0_ = b0;
@@ -24,16 +25,21 @@ void PairPartition::build(const ContactCache& cache, std::size_t b0, std::size_t
     for (std::uint32_t a : l.a)
       if (!inner[a]) work[(a - b0) / kBlock] += 1.0;
   });
-  double total = first_extra;
+  auto extra_of = [&](int t) {
+    return static_cast<std::size_t>(t) < extra.size() ? extra[static_cast<std::size_t>(t)] : 0.0;
+  };
+  double total = 0.0;
   for (double w : work) total += w;
+  for (int t = 0; t < threads; ++t) total += extra_of(t);
 
-  // cut where the running sum passes each thread's share; the first thread's share includes
-  // first_extra, which it spends elsewhere
+  // cut where the running sum passes each thread's share; a thread's share includes its extra,
+  // which it spends elsewhere
   std::size_t block = 0;
-  double run = first_extra;
+  double run = 0.0;
   for (int t = 0; t < threads; ++t) {
     ThreadShare& s = shares_[static_cast<std::size_t>(t)];
     s.begin = static_cast<std::uint32_t>(b0 + std::min(count, block * kBlock));
+    run += extra_of(t);
     const double target = total * static_cast<double>(t + 1) / threads;
     double mine = 0.0;
     while (block < blocks_ && (t == threads - 1 || run + 0.5 * work[block] < target)) {

@@ -78,11 +78,12 @@ struct InnerPairsOf<std::tuple<Laws...>> {
 class PairPartition {
  public:
   // Splits the boulders [b0, n) into `threads` block-aligned ranges of about equal work (a body
-  // plus its pairs), the first range lightened by `first_extra` units (the thread that also steps
-  // the structure), and lists each range's crossing pairs and the inner set's pairs. `inner[i]`
-  // marks the inner boulders (indexed like the bodies). Call after every neighbour rebuild.
+  // plus its pairs), thread t's range lightened by extra[t] units it spends elsewhere (the
+  // structure's loop), and lists each range's crossing pairs and the inner set's pairs.
+  // `inner[i]` marks the inner boulders (indexed like the bodies). Call after every rebuild.
   void build(const ContactCache& cache, std::size_t b0, std::size_t n,
-             const std::vector<std::uint8_t>& inner, int threads, double first_extra = 0.0);
+             const std::vector<std::uint8_t>& inner, int threads,
+             const std::vector<double>& extra = {});
   int threads() const { return static_cast<int>(shares_.size()); }
   ThreadShare& share(int t) { return shares_[static_cast<std::size_t>(t)]; }
   const ThreadShare& share(int t) const { return shares_[static_cast<std::size_t>(t)]; }

@@ -30,9 +30,7 @@ void SubCycler::classify(const BodyStore& b, const ContactCache& cache,
   cache.for_each_list(PairKind::kBoulderNode, [&](const auto& l) {
     for (std::uint32_t a : l.a) near[a] = 1;
   });
-  contact_elements_.clear();
-  for (std::size_t j = 0; j < b0; ++j)
-    if (element[j]) contact_elements_.push_back(static_cast<std::uint32_t>(j));
+  contact_element_ = element;
 
   std::uint32_t max_id = 0;
   for (std::size_t i = b0; i < n; ++i) max_id = std::max(max_id, b.id[i]);
@@ -68,42 +66,37 @@ IntegrationStats SubCycler::advance(BodyStore& b, ConnectSprings& springs, Conta
   const std::size_t n = b.size(), b0 = b.boulder_begin();
   const int k = std::max(1, in.steps);
   const double outer = in.outer_dt, dt = outer / k;
-  held_force_.resize(n);
-  held_torque_.resize(n);
-  inner_force_.resize(n);
-  inner_torque_.resize(n);
-  for (std::size_t j = 0; j < b0; ++j) {
-    held_force_[j] = b.force[j];
-    held_torque_[j] = b.torque[j];
-  }
-  for (std::uint32_t i : inner_) {
-    held_force_[i] = b.force[i];
-    held_torque_[i] = b.torque[i];
-  }
-  auto zero_inner = [&] {
-    std::fill(inner_force_.begin(), inner_force_.begin() + static_cast<std::ptrdiff_t>(b0),
-              Vec3::Zero());
-    std::fill(inner_torque_.begin(), inner_torque_.begin() + static_cast<std::ptrdiff_t>(b0),
-              Vec3::Zero());
-    for (std::uint32_t i : inner_) {
-      inner_force_[i].setZero();
-      inner_torque_[i].setZero();
-    }
-  };
   const ContactInputs cin{*in.planes, *in.laws, *in.joints, in.periodic, dt};
+  method_ = in.integration.method;
   IntegrationInputs ii = in.integration;
   ii.dt = dt;
   IntegrationStats stats;
   double work = 0.0;
 
+  for (auto* v : {&held_force_, &held_torque_}) v->resize(n);
+  acc_force_.resize(n, Vec3::Zero());
+  acc_torque_.resize(n, Vec3::Zero());
+  // the held slow forces; the inner forces start from zero (anchors gather spring forces nobody
+  // reads, and are cleared here too)
+  for (std::size_t j = 0; j < b0; ++j) {
+    held_force_[j] = b.force[j];
+    held_torque_[j] = b.torque[j];
+    acc_force_[j].setZero();
+    acc_torque_[j].setZero();
+  }
+  for (std::uint32_t i : inner_) {
+    held_force_[i] = b.force[i];
+    held_torque_[i] = b.torque[i];
+    acc_force_[i].setZero();
+    acc_torque_[i].setZero();
+  }
+
   if (k == 1) {  // one rate: the general step, as every body would take it
-    zero_inner();
-    springs.compute(b, inner_force_, inner_torque_);
-    merge(contacts,
-          solve_structure_contacts(b, cache, cin, inner_force_, inner_torque_, loads, true));
+    springs.compute(b, acc_force_, acc_torque_);
+    merge(contacts, solve_structure_contacts(b, cache, cin, acc_force_, acc_torque_, loads, true));
     auto step_body = [&](std::size_t i) {
-      b.force[i] = held_force_[i] + inner_force_[i];
-      b.torque[i] = held_torque_[i] + inner_torque_[i];
+      b.force[i] = held_force_[i] + acc_force_[i];
+      b.torque[i] = held_torque_[i] + acc_torque_[i];
       integrate_body(b, ii, i, stats, work);
     };
     for (std::size_t j = 0; j < b0; ++j) step_body(j);
@@ -119,67 +112,70 @@ IntegrationStats SubCycler::advance(BodyStore& b, ConnectSprings& springs, Conta
     b.angular_velocity[i] += held_torque_[i] * (b.inv_inertia_body[i].x() * shift);
   }
   joined_.clear();
-
-  mobile_.clear();
-  for (std::size_t j = 0; j < b0; ++j)
-    if (b.inv_mass[j] > 0.0) mobile_.push_back(static_cast<std::uint32_t>(j));
-  dx_.assign(b0, Vec3::Zero());
-  dtheta_.assign(b0, Vec3::Zero());
-  x0_.assign(b.position.begin(), b.position.begin() + static_cast<std::ptrdiff_t>(b0));
-  axis0_.assign(b.axis.begin(), b.axis.begin() + static_cast<std::ptrdiff_t>(b0));
-  inv_inertia_world_.resize(b0);
-  for (std::uint32_t j : mobile_) inv_inertia_world_[j] = b.inv_inertia_world(j);
+  if (mobile_.empty() || dx_.size() != b0) {  // the first outer step: the structure's bodies
+    mobile_.clear();
+    for (std::size_t j = 0; j < b0; ++j)
+      if (b.inv_mass[j] > 0.0) mobile_.push_back(static_cast<std::uint32_t>(j));
+    anisotropic_.assign(b0, 0);
+    for (std::uint32_t j : mobile_) anisotropic_[j] = !isotropic(b.inv_inertia_body[j]);
+    dx_.assign(b0, Vec3::Zero());
+    dtheta_.assign(b0, Vec3::Zero());
+    x0_.assign(b0, Vec3::Zero());
+    axis0_.assign(b0, Vec3::Zero());
+    inv_inertia_world_.assign(b0, Mat3::Zero());
+    step_theta0_.assign(b0, Vec3::Zero());
+    tangent_valid_ = false;
+  }
+  // where this outer step starts, for the work of the held body forces
+  step_x0_.assign(b.position.begin(), b.position.begin() + static_cast<std::ptrdiff_t>(b0));
+  for (std::uint32_t j : mobile_) step_theta0_[j] = dtheta_[j];
   boulder_dx_.assign(inner_.size(), Vec3::Zero());
   boulder_dtheta_.assign(inner_.size(), Vec3::Zero());
 
-  zero_inner();
   for (int s = 0; s < k; ++s) {
     const bool last = s == k - 1;
-    if (s == 0) {
-      springs.compute(b, inner_force_, inner_torque_);
+    if (!tangent_valid_ || max_turn2_ > kMaxTangentTurn * kMaxTangentTurn) {
+      resync(b);
+      springs.compute(b, acc_force_, acc_torque_);
     } else {
-      springs.compute_increment(b, dx_, dtheta_, inner_force_, inner_torque_, last);
+      springs.compute_increment(b, dx_, dtheta_, acc_force_, acc_torque_, last);
     }
-    merge(contacts,
-          solve_structure_contacts(b, cache, cin, inner_force_, inner_torque_, loads, last));
+    merge(contacts, solve_structure_contacts(b, cache, cin, acc_force_, acc_torque_, loads, last));
 
-    // the structure: leapfrog on the held and the inner forces; the rotation since the outer
-    // step began summed (turned once at its end); the inner forces cleared for the next step
+    // the structure: leapfrog on the held and the inner forces, the rotation since the tangent
+    // summed (turned at the next renewal); the inner forces cleared for the next step
+    double turn2 = 0.0;
     for (std::uint32_t j : mobile_) {
-      Vec3& fi = inner_force_[j];
-      Vec3& ti = inner_torque_[j];
-      const Vec3 f = held_force_[j] + fi;
-      const Vec3 t = held_torque_[j] + ti;
+      const Vec3 f = held_force_[j] + acc_force_[j];
+      const Vec3 t = held_torque_[j] + acc_torque_[j];
       Vec3& v = b.velocity[j];
       v += f * (b.inv_mass[j] * dt);
       dx_[j] += v * dt;
       b.position[j] = x0_[j] + dx_[j];
-      const Vec3& inv_i = b.inv_inertia_body[j];
       Vec3& w = b.angular_velocity[j];
-      if (isotropic(inv_i)) {
-        w += t * (inv_i.x() * dt);
-      } else {
+      if (anisotropic_[j]) {
         b.angular_momentum[j] += t * dt;
         w = inv_inertia_world_[j] * b.angular_momentum[j];
+      } else {
+        w += t * (b.inv_inertia_body[j].x() * dt);
       }
       dtheta_[j] += w * dt;
+      turn2 = std::max(turn2, dtheta_[j].squaredNorm());
+      // the elements boulders may touch carry their current axis for the narrow phase
+      if (contact_element_[j]) b.axis[j] = axis0_[j] + dtheta_[j].cross(axis0_[j]);
       if (last) {
         b.force[j] = f;
         b.torque[j] = t;
       }
-      fi.setZero();
-      ti.setZero();
+      acc_force_[j].setZero();
+      acc_torque_[j].setZero();
     }
-    // the elements boulders may touch carry their current axis for the narrow phase (to first
-    // order; the others are turned at the end of the outer step)
-    for (std::uint32_t e : contact_elements_) b.axis[e] = axis0_[e] + dtheta_[e].cross(axis0_[e]);
+    max_turn2_ = turn2;
 
     for (std::size_t q = 0; q < inner_.size(); ++q) {
       const std::uint32_t i = inner_[q];
-      Vec3& fi = inner_force_[i];
-      Vec3& ti = inner_torque_[i];
-      const Vec3 f = held_force_[i] + fi;
-      const Vec3 t = held_torque_[i] + ti;
+      const Vec3 f = held_force_[i] + acc_force_[i];
+      const Vec3 t = held_torque_[i] + acc_torque_[i];
       Vec3& v = b.velocity[i];
       v += f * (b.inv_mass[i] * dt);
       const Vec3 step = v * dt;
@@ -194,13 +190,13 @@ IntegrationStats SubCycler::advance(BodyStore& b, ConnectSprings& springs, Conta
         b.force[i] = f;
         b.torque[i] = t;
       }
-      fi.setZero();
-      ti.setZero();
+      acc_force_[i].setZero();
+      acc_torque_[i].setZero();
     }
   }
 
-  // turn the structure by its inner steps' rotation, and take the bookkeeping: the body forces
-  // are held over the outer step, so their work is force times the displacement over it
+  // The bookkeeping: the body forces are held over the outer step, so their work is force times
+  // the displacement over it. Axes (for snapshots and the neighbour check) to first order.
   const bool watch =
       ii.reference_position && ii.reference_position->size() == b.size() && ii.reference_axis;
   const std::vector<Vec3>* body_force = in.integration.body_force;
@@ -231,17 +227,33 @@ IntegrationStats SubCycler::advance(BodyStore& b, ConnectSprings& springs, Conta
     }
   };
   for (std::uint32_t j : mobile_) {
-    turn_body(b, j, dtheta_[j], ii.method);
-    const Vec3& inv_i = b.inv_inertia_body[j];
-    const bool aniso = !isotropic(inv_i);
-    if (aniso)
-      b.angular_velocity[j] = omega_from_momentum(b.rotation[j], inv_i, b.angular_momentum[j]);
-    account(j, aniso, dx_[j], dtheta_[j]);
+    if (b.half_length[j] > 0.0) b.axis[j] = axis0_[j] + dtheta_[j].cross(axis0_[j]);
+    account(j, anisotropic_[j], b.position[j] - step_x0_[j], dtheta_[j] - step_theta0_[j]);
   }
   for (std::size_t q = 0; q < inner_.size(); ++q)
     account(inner_[q], false, boulder_dx_[q], boulder_dtheta_[q]);
   stats.work = work > 0.0 ? work : 0.0;
   return stats;
+}
+
+void SubCycler::resync(BodyStore& b) {
+  // turn every structure body by its rotation since the last tangent, exactly, and start anew
+  // from where it stands
+  for (std::uint32_t j : mobile_) {
+    if (tangent_valid_) turn_body(b, j, dtheta_[j], method_);
+    if (anisotropic_[j])
+      b.angular_velocity[j] =
+          omega_from_momentum(b.rotation[j], b.inv_inertia_body[j], b.angular_momentum[j]);
+    x0_[j] = b.position[j];
+    axis0_[j] = b.axis[j];
+    inv_inertia_world_[j] = b.inv_inertia_world(j);
+    step_theta0_[j] -= dtheta_[j];  // the work of this outer step continues from here
+    dx_[j].setZero();
+    dtheta_[j].setZero();
+  }
+  max_turn2_ = 0.0;
+  tangent_valid_ = true;
+  ++resyncs_;
 }
 
 }  // namespace sabodem

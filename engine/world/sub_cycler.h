@@ -20,11 +20,15 @@
 // modes above that; an implicit frame, which would leave the boulder-element contacts explicit at
 // the outer step (6 steps per contact on a 2 g element) and damp the frame's response.
 //
-// Kinematics: the first inner step evaluates the springs with the full, large-rotation model;
-// the following ones use that configuration's tangent (connect_springs.h, compute_increment), a
-// body moving by micro-metres and micro-radians within one outer step. Orientations are turned
-// once per outer step, by the sum of the inner rotations. With one inner step the loop is the
-// one-rate step exactly (same functions, the general integrator).
+// Kinematics: the springs are evaluated with the full, large-rotation model at a configuration,
+// and from its tangent (connect_springs.h, compute_increment) while the bodies move on from it;
+// orientations are turned by the rotation summed since. The tangent is renewed (the bodies
+// turned, the springs evaluated in full) as soon as any body of the structure has turned by more
+// than kMaxTangentTurn since it was taken: a rigid turn theta of a spring of length L stretches
+// its tangent by theta^2 L / 2, 10 picometres at 3e-5 rad for the paper's 26 mm elements. In the
+// paper's case a body turns by 1e-7 rad an outer step (1e-3 at the front's impact, when the
+// tangent is renewed at every inner step). With one inner step the loop is the one-rate step
+// exactly (same functions, the general integrator).
 //
 // A boulder that joins or leaves the inner set at a neighbour rebuild holds its velocity at the
 // other rate's half step; it is moved to the new one with its slow acceleration, v += a (dt -
@@ -69,23 +73,38 @@ class SubCycler {
   // in.integration.body_force the non-contact part (for the work). Fills `loads.element` and the
   // springs' per-spring results from the last inner step, adds to `contacts` and returns the
   // inner bodies' kinetic energy and work.
+  //
+  // One thread runs it: split over two, a step's 2 us of work per inner step costs more in
+  // barriers and in cache lines moving between the cores than it saves (measured: 2 to 3 times
+  // slower on the project's 2-core machine); the other threads work on the boulders meanwhile.
   IntegrationStats advance(BodyStore& bodies, ConnectSprings& springs, ContactCache& cache,
                            const SubCycleInputs& in, ContactLoads& loads, ContactStats& contacts);
 
   const std::vector<std::uint32_t>& inner_boulders() const { return inner_; }
+  std::size_t resyncs() const { return resyncs_; }  // full spring evaluations so far
+
+  static constexpr double kMaxTangentTurn = 3e-5;  // [rad]
 
  private:
+  void resync(BodyStore& bodies);
+
   std::vector<std::uint8_t> inner_by_id_;  // per boulder id: in the inner set since the last build
   std::vector<std::uint32_t> inner_;       // boulders in the inner set, ascending index
   std::vector<std::uint32_t> joined_, demoted_;
-  std::vector<std::uint32_t> contact_elements_;  // cylinders with a boulder candidate
-  // per body: the held slow forces and this inner step's forces
-  std::vector<Vec3> held_force_, held_torque_, inner_force_, inner_torque_;
+  std::vector<std::uint8_t> contact_element_;  // per structure body: a boulder candidate's cylinder
+  // per body: the held slow forces, and this inner step's forces from each part
+  std::vector<Vec3> held_force_, held_torque_, acc_force_, acc_torque_;
   // structure bodies: motion since the outer step began, and its start
   std::vector<Vec3> dx_, dtheta_, x0_, axis0_;
   std::vector<Mat3> inv_inertia_world_;
-  std::vector<std::uint32_t> mobile_;              // structure bodies that move
+  std::vector<std::uint32_t> mobile_;  // structure bodies that move
+  std::vector<std::uint8_t> anisotropic_;
   std::vector<Vec3> boulder_dx_, boulder_dtheta_;  // inner boulders' motion over the outer step
+  std::vector<Vec3> step_x0_, step_theta0_;        // the structure at the outer step's start
+  bool tangent_valid_ = false;
+  double max_turn2_ = 0.0;  // the largest squared turn since the tangent
+  std::size_t resyncs_ = 0;
+  RotationMethod method_ = RotationMethod::kQuaternion;
 };
 
 }  // namespace sabodem

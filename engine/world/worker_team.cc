@@ -25,7 +25,20 @@ inline std::uint64_t await_change(std::atomic<std::uint64_t>& value, std::uint64
 }
 }  // namespace
 
-WorkerTeam::WorkerTeam(int threads) : size_(threads < 1 ? 1 : threads) {
+void SpinBarrier::wait() {
+  if (parties_ <= 1) return;
+  const std::uint64_t generation = generation_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) == parties_ - 1) {
+    arrived_.store(0, std::memory_order_relaxed);
+    generation_.store(generation + 1, std::memory_order_release);
+    generation_.notify_all();
+    return;
+  }
+  await_change(generation_, generation);
+}
+
+WorkerTeam::WorkerTeam(int threads)
+    : size_(threads < 1 ? 1 : threads), all_(size_) {
   helpers_.reserve(static_cast<std::size_t>(size_ - 1));
   for (int t = 1; t < size_; ++t) helpers_.emplace_back([this, t] { loop(t); });
 }
@@ -63,18 +76,6 @@ void WorkerTeam::run(const std::function<void(int)>& f) {
   f(0);
   std::uint64_t done = done_.load(std::memory_order_acquire);
   while (done != ticket) done = await_change(done_, done);
-}
-
-void WorkerTeam::barrier() {
-  if (size_ == 1) return;
-  const std::uint64_t generation = barrier_generation_.load(std::memory_order_acquire);
-  if (arrived_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
-    arrived_.store(0, std::memory_order_relaxed);
-    barrier_generation_.store(generation + 1, std::memory_order_release);
-    barrier_generation_.notify_all();
-    return;
-  }
-  await_change(barrier_generation_, generation);
 }
 
 }  // namespace sabodem

@@ -17,6 +17,18 @@
 
 namespace sabodem {
 
+// A barrier for a fixed number of threads that spin briefly, then sleep (see above).
+class SpinBarrier {
+ public:
+  explicit SpinBarrier(int parties) : parties_(parties) {}
+  void wait();
+
+ private:
+  int parties_;
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<std::uint64_t> generation_{0};
+};
+
 class WorkerTeam {
  public:
   explicit WorkerTeam(int threads);
@@ -28,18 +40,17 @@ class WorkerTeam {
   // Runs f(t) on every thread t in [0, size()), t = 0 on the caller; returns when all are done.
   void run(const std::function<void(int)>& f);
   // Called by every thread inside run(): returns once all of them have arrived.
-  void barrier();
+  void barrier() { all_.wait(); }
 
  private:
   void loop(int t);
 
   int size_;
-  std::atomic<std::uint64_t> started_{0};
-  std::atomic<int> running_{0};
-  std::atomic<std::uint64_t> done_{0};
-  std::atomic<int> arrived_{0};
-  std::atomic<std::uint64_t> barrier_generation_{0};
+  alignas(64) std::atomic<std::uint64_t> started_{0};
+  alignas(64) std::atomic<int> running_{0};
+  alignas(64) std::atomic<std::uint64_t> done_{0};
   std::atomic<bool> stop_{false};
+  SpinBarrier all_;
   const std::function<void(int)>* task_ = nullptr;
   std::vector<std::thread> helpers_;
 };

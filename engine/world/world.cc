@@ -141,7 +141,9 @@ Status World::rebuild_neighbours() {
                                  cache_.size(PairKind::kBoulderNode)) +
        static_cast<double>(b0 + sub_cycler_.inner_boulders().size()));
   if (unit_s_ > 0.0) structure_work = structure_s_ / unit_s_;
-  partition_.build(cache_, b0, n, inner_, threads(), structure_work);
+  std::vector<double> extra(static_cast<std::size_t>(threads()), 0.0);
+  extra[0] = structure_work;
+  partition_.build(cache_, b0, n, inner_, threads(), extra);
   contact_loads_.plane_blocks.assign((partition_.blocks() + 1) * planes_.size(), Vec3::Zero());
   block_energy_.assign(partition_.blocks(), 0.0);
   block_work_.assign(partition_.blocks(), 0.0);
@@ -194,11 +196,10 @@ void World::thread_step(int t, double dt) {
 
   auto t1 = t0;
   if (t == 0) {
-    structure_contacts_ = ContactStats{};
     for (std::uint32_t i : sub_cycler_.inner_boulders())
       body_forces(i, i + 1, partition_.inner_slot(), dt);
-    structure_contacts_ =
-        solve_inner_boulder_contacts(bodies_, cache_, in, partition_, inner_, contact_loads_);
+    structure_contacts_ = solve_inner_boulder_contacts(bodies_, cache_, in, partition_, inner_,
+                                                       contact_loads_);
     body_forces(0, b0, partition_.inner_slot() + 1, dt);
     SubCycleInputs si;
     si.outer_dt = dt;

@@ -125,6 +125,8 @@ class World {
   // the share of the boulder pairs two threads both compute (0 with one thread)
   double crossing_fraction() const;
   std::size_t inner_boulders() const { return sub_cycler_.inner_boulders().size(); }
+  // full (large-rotation) evaluations of the frame's springs so far (world/sub_cycler.h)
+  std::size_t tangent_renewals() const { return sub_cycler_.resyncs(); }
   const ContactCache& contacts() const { return cache_; }
   const ContactLoads& contact_loads() const { return contact_loads_; }
   double energy_input() const { return energy_in_; }

@@ -6,7 +6,7 @@
 
 namespace sabodem::bench {
 
-Result<World> make_chute_world(const std::string& path) {
+Result<World> make_chute_world(const std::string& path, int threads) {
   std::ifstream in(path);
   if (!in) return Error{ErrorCode::kIo, "cannot open " + path, ""};
   struct Atom {
@@ -52,6 +52,7 @@ Result<World> make_chute_world(const std::string& path) {
   s.time_step.fixed_s = 2.0e-5;
   s.broad_phase.skin = 0.008;
   s.periodic.length_x = lx;
+  s.threads = threads;
   World w(s, ContactLawTable(1, law));
   w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
   w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitY()));

@@ -12,6 +12,7 @@
 namespace sabodem::bench {
 
 // Reads a LAMMPS `atom_style sphere` data file written by the kit's gen_init.py into `world`.
-Result<World> make_chute_world(const std::string& data_file);
+// `threads`: the step's threads (0: every core).
+Result<World> make_chute_world(const std::string& data_file, int threads = 1);
 
 }  // namespace sabodem::bench

@@ -131,9 +131,21 @@ int cmd_validate(Connection& c, const Globals& g, const std::string& path) {
                 static_cast<long long>(e.connect_springs()));
     std::printf("  time step    %.4g s = %.2f x the stability limit %.4g s (%s)\n", e.time_step_s(),
                 e.margin(), e.critical_step_s(), e.limited_by().c_str());
-    std::printf("  run          %lld steps, %lld load samples, ~%.0f MiB\n",
-                static_cast<long long>(e.steps()), static_cast<long long>(e.samples()),
-                static_cast<double>(e.memory_bytes()) / (1 << 20));
+    if (e.multi_rate()) {
+      std::printf(
+          "  inner step   %.4g s x %d per step = %.2f x the limit %.4g s (%s): the dam's frame,\n"
+          "               its contacts and the boulders near it (multi-rate)\n",
+          e.inner_time_step_s(), e.inner_steps(), e.inner_margin(), e.inner_critical_step_s(),
+          e.inner_limited_by().c_str());
+    } else {
+      std::printf("  inner step   none: single-rate, every body on the one step\n");
+    }
+    std::printf(
+        "  run          %lld steps (%lld inner), %lld load samples, ~%.0f MiB, %d threads\n",
+        static_cast<long long>(e.steps()),
+        static_cast<long long>(e.steps()) * std::max(1, e.inner_steps()),
+        static_cast<long long>(e.samples()), static_cast<double>(e.memory_bytes()) / (1 << 20),
+        e.threads());
     std::printf("  design load  %.2f N (Eq. 24: %s); debris fluid force %.1f N\n",
                 e.design_load_n(), e.design_convention().c_str(), e.fluid_force_n());
   }
@@ -396,10 +408,12 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
                 s.plateau_by_method_n().eq23(), s.plateau_by_method_n().load_cell());
     std::printf("  design load (Eq. 24) %.2f N: plateau / design = %.2f\n", s.design_load_n(),
                 s.design_ratio());
-    std::printf("  boulders trapped %lld, passed %lld; dt %.3g s, %lld steps, %.0f s wall\n",
-                static_cast<long long>(s.trapped_boulders()),
-                static_cast<long long>(s.passed_boulders()), s.dt_s(),
-                static_cast<long long>(s.steps()), s.wall_s());
+    std::printf(
+        "  boulders trapped %lld, passed %lld; dt %.3g s (inner %.3g s x %d), %lld steps, "
+        "%.0f s wall\n",
+        static_cast<long long>(s.trapped_boulders()), static_cast<long long>(s.passed_boulders()),
+        s.dt_s(), s.inner_dt_s(), std::max(1, s.inner_steps()), static_cast<long long>(s.steps()),
+        s.wall_s());
   }
   return kOk;
 }

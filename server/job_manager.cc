@@ -1,5 +1,9 @@
 #include "server/job_manager.h"
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
@@ -205,6 +209,13 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_critical_step_s(ts.critical_s);
   est->set_limited_by(ts.limited_by);
   est->set_margin(ts.margin);
+  est->set_inner_time_step_s(ts.inner_dt_s);
+  est->set_inner_steps(ts.inner_steps);
+  est->set_inner_critical_step_s(ts.inner_critical_s);
+  est->set_inner_limited_by(ts.inner_limited_by);
+  est->set_inner_margin(ts.inner_margin);
+  est->set_multi_rate(ts.multi_rate);
+  est->set_threads(w.threads());
   est->set_steps(std::llround(c.output.end_time_s / ts.dt_s) * members);
   est->set_samples(std::llround(c.output.end_time_s / c.output.sample_interval_s + 1) * members);
   est->set_memory_bytes(static_cast<std::int64_t>(scene.info.memory_estimate_bytes));
@@ -295,6 +306,7 @@ Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, 
     return Error{ErrorCode::kInvalidArgument, invalid_argument(v).error_message(), ""};
   }
   settings.max_elements = limits_.max_elements;
+  apply_core_budget(settings);
   const int members = c.ensemble().has_members() ? c.ensemble().members() : 1;
   auto scene = build_case(settings);  // checks the time step against the built scene
   if (!scene) return scene.error();
@@ -408,6 +420,26 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
                error);
 }
 
+int JobManager::core_budget() const {
+  int cores = limits_.cores;
+  if (cores <= 0) {
+#if defined(__linux__)
+    cpu_set_t set;
+    cores = sched_getaffinity(0, sizeof(set), &set) == 0
+                ? CPU_COUNT(&set)
+                : static_cast<int>(std::thread::hardware_concurrency());
+#else
+    cores = static_cast<int>(std::thread::hardware_concurrency());
+#endif
+  }
+  return std::max(1, cores / std::max(1, workers_));
+}
+
+void JobManager::apply_core_budget(CaseSettings& s) const {
+  const int budget = core_budget();
+  if (s.numerics.threads == 0 || s.numerics.threads > budget) s.numerics.threads = budget;
+}
+
 void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   if (e->cancel) {
     finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED, "cancelled before it started");
@@ -425,22 +457,15 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   const int members = std::max(1, e->ensemble_members);
   std::vector<LoadSummary> summaries;
   std::vector<std::int64_t> trapped(members), passed(members);
-  double dt = 0.0;
+  double dt = 0.0, inner_dt = 0.0;
+  int inner_steps = 1;
   std::int64_t steps = 0;
   DesignLoads design;
   MeasuredLoad measured = MeasuredLoad::kLoadCell;
   for (int m = 0; m < members; ++m) {
     CaseSettings s = e->settings;
     s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
-    // The engine's second thread hands work back every step (tens of microseconds): when more
-    // step threads than cores run, a descheduled helper stalls each step for a whole time
-    // slice: the paper's case on 2 threads beside a 1-thread job on 2 cores had not finished
-    // after 23 min; alone it takes 9.5 min, and on 1 thread beside another job about 11. So
-    // "automatic" means one thread per job when the workers share the cores. Results do not
-    // depend on it (bitwise identical for 1 and 2 threads).
-    if (s.numerics.threads == 0 && workers_ > 1 &&
-        static_cast<int>(std::thread::hardware_concurrency()) < 2 * workers_)
-      s.numerics.threads = 1;
+    apply_core_budget(s);
 
     auto scene = build_case(s);
     if (!scene) {
@@ -453,6 +478,8 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
                : s.dam.support == DamSupport::kHung ? MeasuredLoad::kLoadCell
                                                     : MeasuredLoad::kTotal;
     dt = w.dt();
+    inner_dt = w.time_step().inner_dt_s;
+    inner_steps = w.time_step().inner_steps;
     JobObserver obs(e, w.structure(), limits_, m, members, s.output.end_time_s, w.dt());
     obs.history = LoadHistory(measured);
     RunOptions ro;
@@ -553,6 +580,8 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     *summary.mutable_ensemble_sd() = sd;
   }
   summary.set_dt_s(dt);
+  summary.set_inner_dt_s(inner_dt);
+  summary.set_inner_steps(inner_steps);
   summary.set_steps(steps);
   summary.set_wall_s(wall);
   summary.set_ensemble_members(members);

@@ -34,6 +34,7 @@ struct ServerLimits {
   std::int64_t max_steps = 200000000;           // time steps per job (all ensemble members)
   double max_wall_s = 24 * 3600.0;              // per job
   std::uint64_t max_output_bytes = 8ull << 30;  // stored samples and snapshots per job
+  int cores = 0;  // cores the jobs share; 0: those this process may run on
 };
 
 // One job as the server holds it: the record, its files, and a condition variable that streams
@@ -81,6 +82,12 @@ class JobManager {
   std::vector<std::shared_ptr<JobEntry>> list();
   Result<v1::Job> cancel(const std::string& id);
   const ServerLimits& limits() const { return limits_; }
+  // Each running job's core budget: the cores over the workers, at least one. A job's
+  // numerics.threads 0 takes the budget, a larger request is held to it (the step's threads
+  // spin between phases: more threads than cores stall every step, and no result depends on
+  // the count).
+  int core_budget() const;
+  void apply_core_budget(CaseSettings& settings) const;
   JobStore& store() { return store_; }
 
  private:

@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--data-dir", c.data_dir, "where jobs are stored")->capture_default_str();
   app.add_option("--workers", c.workers, "jobs run at once")->capture_default_str();
+  app.add_option("--cores", c.limits.cores,
+                 "cores the jobs share, each job running on cores / workers threads "
+                 "(0: the cores this process may run on)")
+      ->capture_default_str();
   app.add_option("--max-queue", c.limits.max_queue, "queued jobs before RESOURCE_EXHAUSTED")
       ->capture_default_str();
   app.add_option("--max-elements", c.limits.max_elements, "elements per case")

@@ -39,6 +39,9 @@ Status check_listen(const ServerConfig& c) {
                               "--insecure (inside a cluster behind a mesh)");
   if (c.workers < 1 || c.workers > 64)
     return Error::invalid("--workers", "must be in [1, 64], got " + std::to_string(c.workers));
+  if (c.limits.cores < 0 || c.limits.cores > 4096)
+    return Error::invalid("--cores", "must be 0 (all this process may use) or in [1, 4096], got " +
+                                         std::to_string(c.limits.cores));
   return {};
 }
 

@@ -66,6 +66,7 @@ grpc::Status SimulationService::ValidateCase(grpc::ServerContext* ctx,
     for (const Error& e : validate_case(settings)) violations.push_back({e.field, e.message});
   }
   if (violations.empty()) {
+    jobs_.apply_core_budget(settings);
     auto scene = build_case(settings);  // the time step and its margin need the built scene
     if (!scene) {
       violations.push_back({scene.error().field, scene.error().message});

@@ -22,6 +22,13 @@ sabodem_test(engine_verification verification
     verification/determinism_rolling_test.cc
     verification/frame_test.cc
     verification/dam_test.cc
+    verification/multi_rate_test.cc
+    support/chute_scene.cc
+  LIBS sabodem_engine)
+
+# Verification checks that take minutes: not in the default run (README)
+sabodem_test(engine_verification_long verification-long
+  SOURCES verification_long/multi_rate_energy_test.cc
   LIBS sabodem_engine)
 
 sabodem_test(engine_unit unit
@@ -34,7 +41,7 @@ sabodem_test(engine_unit unit
 
 
 # Benchmarks are programs that print figures, never timed tests (docs/benchmarks.md).
-add_executable(bench_engine bench/bench_engine.cc bench/chute_scene.cc)
+add_executable(bench_engine bench/bench_engine.cc support/chute_scene.cc)
 target_link_libraries(bench_engine PRIVATE sabodem_engine)
 if(SABODEM_BUILD_SERVER)  # --case: read a case file through the service's parser
   target_link_libraries(bench_engine PRIVATE sabodem_server_lib)

@@ -203,6 +203,30 @@ void ConnectSprings::compute_increment(const BodyStore& bs, const std::vector<Ve
   }
 }
 
+double ConnectSprings::elastic_energy(const BodyStore& bs, const std::vector<Vec3>& pending) const {
+  auto orientation = [&](std::uint32_t i) {
+    if (i >= pending.size()) return bs.orientation[i];
+    return Quat((quat_from_rotation_vector(pending[i]) * bs.orientation[i]).normalized());
+  };
+  double e = 0.0;
+  for (std::size_t s = 0; s < a.size(); ++s) {
+    const std::uint32_t ia = a[s], ib = b[s];
+    const Quat qa = orientation(ia), qb = orientation(ib);
+    const Vec3 pa = bs.position[ia] + qa.toRotationMatrix() * arm_a[s];
+    const Vec3 pb = bs.position[ib] + qb.toRotationMatrix() * arm_b[s];
+    Quat qd = qa.conjugate() * qb * rest_q_[s].conjugate();
+    if (qd.w() < 0.0) qd.coeffs() = -qd.coeffs();
+    const Quat half = Quat(1.0 + qd.w(), qd.x(), qd.y(), qd.z()).normalized();
+    const Mat3 f = (qa * half * frame_q_[s]).toRotationMatrix();
+    const Vec3 u = f.transpose() * (pb - pa);
+    const Vec3 theta = frame_a[s].transpose() * rotation_vector_from_quat(qd);
+    const SpringStiffness& k = stiffness[s];
+    e += 0.5 *
+         (k.translational().dot(u.cwiseProduct(u)) + k.rotational().dot(theta.cwiseProduct(theta)));
+  }
+  return e;
+}
+
 double ConnectSprings::max_damping_ratio() const {
   return damping_ratio.empty() ? 0.0
                                : *std::max_element(damping_ratio.begin(), damping_ratio.end());

@@ -113,6 +113,11 @@ class ConnectSprings {
   Mode highest_mode(const BodyStore& bodies, int iterations = 2000) const;
 
   double max_damping_ratio() const;
+  // Elastic energy stored in the springs at the bodies' current configuration (total kinematics),
+  // sum of (k u^2 + k_r theta^2) / 2 over the six components [J]: for energy checks.
+  // `pending`: per body, a rotation not yet applied to its orientation (the frame's inner loop
+  // turns bodies at its tangent renewals only, world/sub_cycler.h); empty: none.
+  double elastic_energy(const BodyStore& bodies, const std::vector<Vec3>& pending = {}) const;
 
   // ---- definition (hot) ----
   std::vector<std::uint32_t> a, b;

@@ -82,6 +82,12 @@ class SubCycler {
 
   const std::vector<std::uint32_t>& inner_boulders() const { return inner_; }
   std::size_t resyncs() const { return resyncs_; }  // full spring evaluations so far
+  // Per structure body: the rotation since the tangent, not yet in its orientation (empty when
+  // every orientation is current).
+  const std::vector<Vec3>& pending_turns() const {
+    static const std::vector<Vec3> none;
+    return tangent_valid_ ? dtheta_ : none;
+  }
 
   static constexpr double kMaxTangentTurn = 3e-5;  // [rad]
 

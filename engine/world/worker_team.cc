@@ -4,6 +4,10 @@ namespace sabodem {
 namespace {
 constexpr int kSpins = 20000;  // ~20-50 us of spinning before sleeping
 
+// Spinning pays only while every thread has a core: with more threads than cores a spinning
+// waiter holds the core the thread it waits for needs. The team sets this per process.
+std::atomic<int> g_spins{kSpins};
+
 inline void relax_cpu() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_ia32_pause();
@@ -12,7 +16,8 @@ inline void relax_cpu() {
 
 // Waits until `value` differs from `old`: spin first, then sleep in the kernel.
 inline std::uint64_t await_change(std::atomic<std::uint64_t>& value, std::uint64_t old) {
-  for (int i = 0; i < kSpins; ++i) {
+  const int spins = g_spins.load(std::memory_order_relaxed);
+  for (int i = 0; i < spins; ++i) {
     const std::uint64_t v = value.load(std::memory_order_acquire);
     if (v != old) return v;
     relax_cpu();
@@ -37,8 +42,9 @@ void SpinBarrier::wait() {
   await_change(generation_, generation);
 }
 
-WorkerTeam::WorkerTeam(int threads)
-    : size_(threads < 1 ? 1 : threads), all_(size_) {
+WorkerTeam::WorkerTeam(int threads, int cores) : size_(threads < 1 ? 1 : threads), all_(size_) {
+  // more threads than cores (a study of the thread count; a job never gets more than its budget)
+  g_spins.store(cores > 0 && size_ > cores ? 0 : kSpins, std::memory_order_relaxed);
   helpers_.reserve(static_cast<std::size_t>(size_ - 1));
   for (int t = 1; t < size_; ++t) helpers_.emplace_back([this, t] { loop(t); });
 }

@@ -31,7 +31,9 @@ class SpinBarrier {
 
 class WorkerTeam {
  public:
-  explicit WorkerTeam(int threads);
+  // `cores`: how many the process may run on; with more threads than that, waiters sleep at
+  // once instead of spinning.
+  WorkerTeam(int threads, int cores);
   ~WorkerTeam();
   WorkerTeam(const WorkerTeam&) = delete;
   WorkerTeam& operator=(const WorkerTeam&) = delete;

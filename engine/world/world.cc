@@ -101,7 +101,7 @@ Status World::prepare() {
     threads = std::min(cores_available(), wanted);
   }
   team_.reset();
-  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads);
+  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads, cores_available());
   thread_results_.assign(static_cast<std::size_t>(threads), ThreadResult{});
   if (Status s = rebuild_neighbours(); !s) return s;
   // a scene may start with overlaps: their elastic energy is energy put in
@@ -198,8 +198,8 @@ void World::thread_step(int t, double dt) {
   if (t == 0) {
     for (std::uint32_t i : sub_cycler_.inner_boulders())
       body_forces(i, i + 1, partition_.inner_slot(), dt);
-    structure_contacts_ = solve_inner_boulder_contacts(bodies_, cache_, in, partition_, inner_,
-                                                       contact_loads_);
+    structure_contacts_ =
+        solve_inner_boulder_contacts(bodies_, cache_, in, partition_, inner_, contact_loads_);
     body_forces(0, b0, partition_.inner_slot() + 1, dt);
     SubCycleInputs si;
     si.outer_dt = dt;

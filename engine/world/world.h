@@ -125,6 +125,15 @@ class World {
   // the share of the boulder pairs two threads both compute (0 with one thread)
   double crossing_fraction() const;
   std::size_t inner_boulders() const { return sub_cycler_.inner_boulders().size(); }
+  // elastic energy stored in the contacts touching now
+  double contact_energy() const {
+    const ContactInputs in{planes_, laws_, joints_, settings_.periodic, report_.dt_s};
+    return contact_elastic_energy(bodies_, cache_, in);
+  }
+  // elastic energy of the connect springs now (for energy checks)
+  double spring_energy() const {
+    return springs_.elastic_energy(bodies_, sub_cycler_.pending_turns());
+  }
   // full (large-rotation) evaluations of the frame's springs so far (world/sub_cycler.h)
   std::size_t tangent_renewals() const { return sub_cycler_.resyncs(); }
   const ContactCache& contacts() const { return cache_; }

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/bench/chute_scene.h"
+#include "tests/support/chute_scene.h"
 
 #if defined(SABODEM_BENCH_CASES)
 #include "engine/scene/case_builder.h"
@@ -166,13 +166,12 @@ int chute(const std::string& dir, const std::vector<int>& ns, const std::vector<
 }
 
 #if defined(SABODEM_BENCH_CASES)
-int run_case(const std::string& path, double end, const std::vector<int>& threads,
-             bool single_rate, bool json) {
+int run_case(const std::string& path, double end, const std::vector<int>& threads, bool single_rate,
+             bool json) {
   auto text = server::read_file(path);
   auto proto = text ? server::parse_case_json(*text) : Result<v1::Case>(text.error());
   if (!proto) {
-    std::fprintf(stderr, "bench_engine: %s: %s\n", path.c_str(),
-                 proto.error().to_string().c_str());
+    std::fprintf(stderr, "bench_engine: %s: %s\n", path.c_str(), proto.error().to_string().c_str());
     return 2;
   }
   CaseSettings base;
@@ -256,7 +255,8 @@ int main(int argc, char** argv) {
     } else if (k == "--timed" && has_value) {
       timed = std::stol(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: bench_engine --data DIR [--n ...] [--threads ...] | --case FILE\n");
+      std::fprintf(stderr,
+                   "usage: bench_engine --data DIR [--n ...] [--threads ...] | --case FILE\n");
       return 2;
     }
   }

@@ -10,7 +10,9 @@ summary figures. Everything else in the case is left as shipped.
       --out /tmp/scan --threads 1 --seed 2 0.1:0 0.1:0.2 0.1:0.25 0.1:0.3
 
 --supply-duration S feeds the boulders over S seconds instead of the case's 6 s (0: the pile,
-released at once, at rest: the model before the fed supply).
+released at once, at rest: the model before the fed supply). --set PATH=VALUE sets any field of
+the case (a dotted path, VALUE as JSON), e.g. --set numerics.multi_rate=false for the one-rate
+scheme, --set numerics.time_step_s=1e-5; repeatable. --seeds 1..5 runs each point once per seed.
 
 Each run takes as long as the shipped case (minutes); runs go one after the other. Standard
 library only, so Debian's /usr/bin/python3 runs it without extra packages.
@@ -36,14 +38,29 @@ def main() -> int:
                     help="boulders.supply_duration_s (0: a pile released at once, at rest)")
     ap.add_argument("--threads", type=int, default=None,
                     help="numerics.threads (1 lets two scans share a 2-core machine)")
+    ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                    help="set a case field, VALUE as JSON (repeatable)")
+    ap.add_argument("--seeds", default=None, help="A..B: one run per seed in the range")
 
     args = ap.parse_args()
 
     base = json.loads(pathlib.Path(args.case).read_text())
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    overrides = []
+    for item in args.set:
+        path, _, value = item.partition("=")
+        try:
+            overrides.append((path.split("."), json.loads(value)))
+        except json.JSONDecodeError:
+            print(f"calibration_scan: --set {item}: the value is not JSON", file=sys.stderr)
+            return 2
+    seeds = [args.seed]
+    if args.seeds:
+        lo, _, hi = args.seeds.partition("..")
+        seeds = list(range(int(lo), int(hi) + 1))
     rows = []
-    for point in args.points:
+    for point, seed in [(p, s) for p in args.points for s in seeds]:
         try:
             f_text, mu_text = point.split(":")
             f, mu = float(f_text), float(mu_text)
@@ -52,9 +69,15 @@ def main() -> int:
             return 2
         case = copy.deepcopy(base)
         case["name"] = f"calibration-f{f:g}-mur{mu:g}"
-        if args.seed is not None:
-            case["seed"] = args.seed
-            case["name"] += f"-seed{args.seed}"
+        if seed is not None:
+            case["seed"] = seed
+            case["name"] += f"-seed{seed}"
+        for path, value in overrides:
+            node = case
+            for key in path[:-1]:
+                node = node.setdefault(key, {})
+            node[path[-1]] = value
+            case["name"] += f"-{path[-1]}{value}"
         case["flow"]["deposit_drag_factor"] = f
         for params in case["contact"].values():
             params["rolling_friction"] = mu
@@ -79,20 +102,23 @@ def main() -> int:
             continue
         summary = json.loads((result / "summary.json").read_text())
         rows.append((f, mu, summary, None))
-        print(f"f={f:g} mu_r={mu:g}: plateau {summary['plateau_load_n']:.1f} N", file=sys.stderr,
+        print(f"{case['name']}: plateau {summary['plateau_load_n']:.1f} N", file=sys.stderr,
               flush=True)
 
-    print("| deposit drag factor | rolling friction | front (s) | front + 1 s (N) | peak (N) "
-          "| plateau (N) | Eq. 20 | Eq. 21 | Eq. 23 | plateau / design |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for f, mu, s, err in rows:
+    print("| deposit drag factor | rolling friction | seed | front (s) | front + 1 s (N) | peak (N) "
+          "| plateau (N) | Eq. 20 | Eq. 21 | Eq. 23 | plateau / design | trapped | passed "
+          "| engine (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for (f, mu, s, err), (_, seed) in zip(rows, [(p, q) for p in args.points for q in seeds]):
         if s is None:
-            print(f"| {f:g} | {mu:g} | failed: {' '.join(err)} |||||||")
+            print(f"| {f:g} | {mu:g} | {seed} | failed: {' '.join(err)} |||||||||||")
             continue
         m = s["plateau_by_method_n"]
-        print(f"| {f:g} | {mu:g} | {s['front_arrival_s']:.2f} | {s['load_at_front_plus_1s_n']:.1f} "
-              f"| {s['peak_load_n']:.1f} | {s['plateau_load_n']:.1f} | {m['eq20']:.1f} "
-              f"| {m['eq21']:.1f} | {m['eq23']:.1f} | {s['design_ratio']:.2f} |")
+        print(f"| {f:g} | {mu:g} | {seed} | {s['front_arrival_s']:.2f} "
+              f"| {s['load_at_front_plus_1s_n']:.1f} | {s['peak_load_n']:.1f} "
+              f"| {s['plateau_load_n']:.1f} | {m['eq20']:.1f} | {m['eq21']:.1f} | {m['eq23']:.1f} "
+              f"| {s['design_ratio']:.2f} | {s.get('trapped_boulders', '')} "
+              f"| {s.get('passed_boulders', '')} | {s.get('wall_s', 0):.0f} |")
     return 0 if all(s is not None for _, _, s, _ in rows) else 1
 
 

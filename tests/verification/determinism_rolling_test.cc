@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "engine/core/random.h"
+#include "tests/support/chute_scene.h"
 #include "tests/support/scenes.h"
 
 namespace sabodem::testing {
@@ -85,9 +86,27 @@ TEST(RollingResistance, HoldsBelowThresholdAndDeceleratesAbove) {
 namespace sabodem::testing {
 namespace {
 
-// The structure and the boulders step on two threads at once: the state after every step must be
-// exactly what one thread gives.
-TEST(Determinism, TwoThreadsGiveTheSameStateAsOne) {
+// The state as bytes in id order (the broad phase reorders boulders; ids never change).
+std::vector<Vec3> state_of(const BodyStore& b) {
+  std::vector<Vec3> s;
+  for (std::uint32_t id = 0, found = 0; found < b.size(); ++id) {
+    const std::uint32_t i = b.index_of(id);
+    if (i == UINT32_MAX) continue;
+    ++found;
+    for (const Vec3* v : {&b.position[i], &b.velocity[i], &b.angular_velocity[i]}) s.push_back(*v);
+  }
+  return s;
+}
+
+bool bitwise_equal(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+constexpr int kThreadCounts[] = {1, 2, 3, 8};
+
+// Every thread owns a slab of boulders and the structure's loop runs beside them: the state
+// after any step must be exactly what one thread gives (contact/pair_partition.h).
+TEST(Determinism, AnyThreadCountGivesTheSameStateAsOne_SmallFlumeWithDam) {
   CaseSettings c = paper_flume_case();
   c.flume.length_m = 1.4;
   c.flume.wall_height_m = 0.4;
@@ -97,22 +116,60 @@ TEST(Determinism, TwoThreadsGiveTheSameStateAsOne) {
   c.boulders.count = 60;
   c.boulders.release_distance_m = 0.4;
   c.boulders.initial_velocity_mps = 2.0;
-  c.flow.advancing_front = false;  // water everywhere: the flow acts on both halves
+  c.flow.advancing_front = false;  // water everywhere: the flow acts on all bodies
   std::vector<std::vector<Vec3>> states;
-  for (int threads : {1, 2}) {
+  for (int threads : kThreadCounts) {
     c.numerics.threads = threads;
     auto scene = build_case(c);
     ASSERT_TRUE(scene.ok()) << scene.error().to_string();
     World& w = *scene->world;
-    for (int i = 0; i < 60000; ++i) ASSERT_TRUE(w.step().ok());  // the boulders reach the dam
+    ASSERT_EQ(w.threads(), threads);
+    ASSERT_GT(w.time_step().inner_steps, 1) << "multi-rate";
+    while (w.time() < 0.4) ASSERT_TRUE(w.step().ok());  // the boulders reach the dam
     EXPECT_GT(w.sample().structure_contacts + w.removed_downstream(), 0u);
-    std::vector<Vec3> s = w.bodies().position;
-    s.insert(s.end(), w.bodies().velocity.begin(), w.bodies().velocity.end());
-    s.insert(s.end(), w.bodies().angular_velocity.begin(), w.bodies().angular_velocity.end());
-    states.push_back(s);
+    states.push_back(state_of(w.bodies()));
   }
-  ASSERT_EQ(states[0].size(), states[1].size());
-  EXPECT_EQ(std::memcmp(states[0].data(), states[1].data(), states[0].size() * sizeof(Vec3)), 0);
+  for (std::size_t k = 1; k < states.size(); ++k)
+    EXPECT_TRUE(bitwise_equal(states[0], states[k])) << kThreadCounts[k] << " threads";
+}
+
+// The peer benchmark's chute (a packed bed on a periodic floor) and the paper's case as shipped
+// (the gravel fed through the inlet, the hung dam, the water), 10 000 steps each.
+TEST(Determinism, AnyThreadCountGivesTheSameStateAsOne_ChuteAndPaperCase) {
+  std::vector<std::vector<Vec3>> chute;
+  for (int threads : kThreadCounts) {
+    auto w = bench::make_chute_world(1000, 7, threads);
+    ASSERT_TRUE(w.ok()) << w.error().to_string();
+    ASSERT_TRUE(w->prepare().ok());
+    ASSERT_EQ(w->threads(), threads);
+    for (int i = 0; i < 10000; ++i) ASSERT_TRUE(w->step().ok());
+    if (threads > 1) {
+      EXPECT_GT(w->crossing_fraction(), 0.0) << "pairs cross the threads' slabs";
+    }
+    chute.push_back(state_of(w->bodies()));
+  }
+  for (std::size_t k = 1; k < chute.size(); ++k)
+    EXPECT_TRUE(bitwise_equal(chute[0], chute[k])) << "chute, " << kThreadCounts[k] << " threads";
+
+  CaseSettings c = paper_flume_case();  // cases/flume-1-40.json
+  c.boulders.supply_duration_s = 6.0;
+  c.boulders.initial_velocity_mps = 2.0;
+  c.flow.deposit_drag_factor = 0.1;
+  for (ContactParams* p :
+       {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
+    p->rolling_friction = 0.25;
+  c.output.end_time_s = 8.0;
+  std::vector<std::vector<Vec3>> flume;
+  for (int threads : kThreadCounts) {
+    c.numerics.threads = threads;
+    auto scene = build_case(c);
+    ASSERT_TRUE(scene.ok()) << scene.error().to_string();
+    for (int i = 0; i < 10000; ++i) ASSERT_TRUE(scene->world->step().ok());
+    flume.push_back(state_of(scene->world->bodies()));
+  }
+  for (std::size_t k = 1; k < flume.size(); ++k)
+    EXPECT_TRUE(bitwise_equal(flume[0], flume[k]))
+        << "paper's case, " << kThreadCounts[k] << " threads";
 }
 
 }  // namespace

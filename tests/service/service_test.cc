@@ -368,15 +368,18 @@ TEST_F(Service, KillNineKeepsFinishedResultsAndMarksTheRunningJobInterrupted) {
 }
 
 TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
+  // One engine thread: with two it would take both cores and the test would measure how 20
+  // reader threads share the CPU with it, not whether a stalled reader blocks it.
+  const std::string one_thread = R"(, "numerics": {"threads": 1})";
   // baseline: the engine's speed with nobody watching
   v1::Job alone;
-  ASSERT_TRUE(submit(small_case(1.0), &alone).ok());
+  ASSERT_TRUE(submit(small_case(1.0, 30, one_thread), &alone).ok());
   const v1::Job a = wait_for(alone.id(), final, 300);
   ASSERT_EQ(a.state(), v1::SUCCEEDED);
   const double base = a.summary().steps() / a.summary().wall_s();
 
   v1::Job job;
-  ASSERT_TRUE(submit(small_case(1.0), &job).ok());
+  ASSERT_TRUE(submit(small_case(1.0, 30, one_thread), &job).ok());
   // one client opens a stream and reads nothing (its flow-control window fills up)
   grpc::ClientContext stalled_ctx;
   v1::StreamLoadsRequest sr;

@@ -6,10 +6,12 @@
 //     and torque-free precession of a tilted spinning rod (rate against |L|/I_t) with both
 //     rotation methods, from a small step to beyond the stability limit;
 //  2. the shipped case (cases/flume-1-40.json, or --case FILE) shrunk to a 1.8 m flume and 300
-//     boulders fed at its rate, so the study follows whatever calibration the case carries,
-//     with a flexible and a rigid dam and both rotation methods, at the paper's dt = 1e-6 s, at
-//     the automatic step and at growing multiples until the run fails; errors of the peak and
-//     plateau loads against the same model at 1e-6 s.
+//     boulders fed at its rate, so the study follows whatever calibration the case carries: the
+//     flexible dam multi-rate (both rotation methods) and single-rate, and a rigid dam, each as a
+//     3-seed ensemble at the automatic step and at multiples until the run fails; errors of the
+//     ensemble means of the peak and plateau loads against the one-rate ensemble at the paper's
+//     dt = 1e-6 s, with the combined standard error beside them (a granular jam is chaotic:
+//     single runs differ as much as seeds do).
 #include <cairo-svg.h>
 #include <cairo.h>
 
@@ -148,18 +150,29 @@ void precession_study() {
 // ---- 2: the flume ----
 CaseSettings g_case;  // the case file the study shrinks (main loads it)
 
-CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick) {
+// A scheme of the flume study: which dam, which rotation method, one rate or several.
+struct Scheme {
+  std::string name;
+  bool rigid = false;
+  RotationMethod method = RotationMethod::kQuaternion;
+  bool multi_rate = true;
+  std::vector<double> multiples;  // of the scheme's automatic (outer) step
+};
+
+CaseSettings study_case(const Scheme& sc, double dt, std::uint64_t seed, bool quick) {
   CaseSettings c = g_case;
+  c.seed = seed;
   c.flume.length_m = 1.8;
   c.dam.upstream_face_x_m = 1.5;
-  c.dam.rigid = rigid;
+  c.dam.rigid = sc.rigid;
   const int full_count = c.boulders.count;
   c.boulders.count = quick ? 120 : 300;
   c.boulders.release_distance_m = 0.9;
   // a fed case keeps its rate (the shipped one: 1000 boulders in 6 s); a pile stays a pile
   if (full_count > 0)
     c.boulders.supply_duration_s *= static_cast<double>(c.boulders.count) / full_count;
-  c.numerics.rotation = method;
+  c.numerics.rotation = sc.method;
+  c.numerics.multi_rate = sc.multi_rate;
   c.numerics.time_step_s = dt;
   c.numerics.allow_above_critical = true;
   c.numerics.threads = 1;
@@ -170,12 +183,13 @@ CaseSettings study_case(bool rigid, RotationMethod method, double dt, bool quick
 struct FlumeRun {
   bool failed = false;
   std::string error;
-  double wall = 0, peak = 0, plateau = 0, dt = 0, auto_dt = 0;
+  double wall = 0, peak = 0, plateau = 0, dt = 0;
+  int inner = 1;
 };
 
-FlumeRun run_flume(bool rigid, RotationMethod method, double dt, bool quick) {
+FlumeRun run_flume(const Scheme& sc, double dt, std::uint64_t seed, bool quick) {
   FlumeRun out;
-  CaseSettings c = study_case(rigid, method, dt, quick);
+  CaseSettings c = study_case(sc, dt, seed, quick);
   auto scene = build_case(c);
   if (!scene) {
     out.failed = true;
@@ -184,11 +198,12 @@ FlumeRun run_flume(bool rigid, RotationMethod method, double dt, bool quick) {
   }
   World& w = *scene->world;
   out.dt = w.dt();
+  out.inner = w.time_step().inner_steps;
   struct Keep : Observer {
     LoadHistory h;
     void on_sample(const Sample& s) override { h.add(s); }
   } keep;
-  keep.h = LoadHistory(rigid ? MeasuredLoad::kContact : MeasuredLoad::kLoadCell);
+  keep.h = LoadHistory(sc.rigid ? MeasuredLoad::kContact : MeasuredLoad::kLoadCell);
   RunOptions ro;
   ro.end_time_s = c.output.end_time_s;
   ro.sample_interval_s = 0.005;
@@ -212,10 +227,85 @@ FlumeRun run_flume(bool rigid, RotationMethod method, double dt, bool quick) {
   return out;
 }
 
+// An ensemble of runs at one step: means, standard deviations, the mean wall time.
+struct Ensemble {
+  std::vector<FlumeRun> runs;
+  bool failed = false;
+  std::string error;
+  double peak = 0, peak_sd = 0, plateau = 0, plateau_sd = 0, wall = 0, dt = 0;
+  int inner = 1;
+};
+
+Ensemble run_ensemble(const Scheme& sc, double dt, const std::vector<std::uint64_t>& seeds,
+                      bool quick) {
+  Ensemble e;
+  for (std::uint64_t seed : seeds) {
+    FlumeRun r = run_flume(sc, dt, seed, quick);
+    if (r.failed) {
+      e.failed = true;
+      e.error = "seed " + std::to_string(seed) + ": " + r.error;
+      return e;
+    }
+    e.runs.push_back(r);
+  }
+  const double n = static_cast<double>(e.runs.size());
+  for (const FlumeRun& r : e.runs) {
+    e.peak += r.peak / n;
+    e.plateau += r.plateau / n;
+    e.wall += r.wall / n;
+  }
+  for (const FlumeRun& r : e.runs) {
+    e.peak_sd += (r.peak - e.peak) * (r.peak - e.peak);
+    e.plateau_sd += (r.plateau - e.plateau) * (r.plateau - e.plateau);
+  }
+  e.peak_sd = n > 1 ? std::sqrt(e.peak_sd / (n - 1)) : 0.0;
+  e.plateau_sd = n > 1 ? std::sqrt(e.plateau_sd / (n - 1)) : 0.0;
+  e.dt = e.runs.front().dt;
+  e.inner = e.runs.front().inner;
+  return e;
+}
+
+// The error of an ensemble's mean against the reference's, and the combined standard error of
+// the two means (what a difference must exceed before it says anything), both relative.
+void judge(const std::string& series, const std::string& metric, double dt, double multiple,
+           const Ensemble& e, const Ensemble& ref, bool plateau) {
+  const double m = plateau ? e.plateau : e.peak, mr = plateau ? ref.plateau : ref.peak;
+  const double sd = plateau ? e.plateau_sd : e.peak_sd,
+               sdr = plateau ? ref.plateau_sd : ref.peak_sd;
+  const double n = static_cast<double>(e.runs.size()), nr = static_cast<double>(ref.runs.size());
+  const double se = std::sqrt(sd * sd / std::max(n, 1.0) + sdr * sdr / std::max(nr, 1.0)) / mr;
+  char note[96];
+  std::snprintf(note, sizeof(note), "mean %.2f sd %.2f, combined SE %.1f %%", m, sd, 100 * se);
+  g_points.push_back({series, metric, dt, multiple, e.wall, e.failed ? 0.0 : std::abs(m / mr - 1.0),
+                      e.failed, e.failed ? e.error : std::string(note)});
+}
+
 void flume_study(bool quick) {
-  for (bool rigid : {false, true}) {
-    // the automatic step of this model
-    CaseSettings probe = study_case(rigid, RotationMethod::kQuaternion, 0.0, quick);
+  const std::vector<std::uint64_t> seeds =
+      quick ? std::vector<std::uint64_t>{1} : std::vector<std::uint64_t>{1, 2, 3};
+  const std::vector<Scheme> schemes = {
+      {"flume flexible multi-rate", false, RotationMethod::kQuaternion, true, {0.5, 1, 1.5, 2, 3}},
+      {"flume flexible single-rate", false, RotationMethod::kQuaternion, false, {1, 1.35, 1.5}},
+      {"flume flexible multi-rate posture", false, RotationMethod::kPostureMatrix, true, {1, 2}},
+      {"flume rigid", true, RotationMethod::kQuaternion, true, {1, 2, 3, 4}},
+  };
+  // the reference: the flexible dam, one rate, the paper's 1e-6 s, same seeds; the rigid dam
+  // against its own one-rate 1e-6 s (a different structure)
+  Scheme flexible_ref = schemes[1];
+  Scheme rigid_ref = schemes[3];
+  const Ensemble ref = run_ensemble(flexible_ref, 1e-6, seeds, quick);
+  const Ensemble ref_rigid = run_ensemble(rigid_ref, 1e-6, seeds, quick);
+  for (const auto* r : {&ref, &ref_rigid})
+    std::printf("reference (%s, 1e-6 s): wall %.1f s, peak %.2f +- %.2f, plateau %.2f +- %.2f%s\n",
+                r == &ref ? "flexible" : "rigid", r->wall, r->peak, r->peak_sd, r->plateau,
+                r->plateau_sd, r->failed ? (" FAILED " + r->error).c_str() : "");
+  for (const Scheme& sc : schemes) {
+    const Ensemble& against = sc.rigid ? ref_rigid : ref;
+    if (sc.name == "flume flexible single-rate")
+      for (const char* metric : {"peak", "plateau"})
+        g_points.push_back(
+            {sc.name, metric, 1e-6, 0.0, against.wall, 0.0, against.failed, "reference"});
+    CaseSettings probe = study_case(sc, 0.0, 1, quick);
     auto ps = build_case(probe);
     if (!ps) {
       std::fprintf(stderr, "%s\n", ps.error().to_string().c_str());
@@ -223,34 +313,19 @@ void flume_study(bool quick) {
     }
     const double auto_dt = ps->world->dt();
     ps.value().world.reset();
-    for (RotationMethod method : {RotationMethod::kQuaternion, RotationMethod::kPostureMatrix}) {
-      const std::string name =
-          std::string("flume ") + (rigid ? "rigid" : "flexible") + " " +
-          (method == RotationMethod::kQuaternion ? "quaternion" : "posture matrix");
-      const FlumeRun ref = run_flume(rigid, method, 1e-6, quick);
-      std::printf("%s: dt 1e-06 (paper) wall %.1f s peak %.2f plateau %.2f%s\n", name.c_str(),
-                  ref.wall, ref.peak, ref.plateau, ref.failed ? " FAILED" : "");
+    for (double m : sc.multiples) {
+      const Ensemble e = run_ensemble(sc, m * auto_dt, seeds, quick);
+      judge(sc.name, "peak", m * auto_dt, m, e, against, false);
+      judge(sc.name, "plateau", m * auto_dt, m, e, against, true);
+      std::printf(
+          "%s: dt %.3g (%.2f x auto, %d inner) wall %.1f s peak %.2f +- %.2f (%.1f %%) plateau "
+          "%.2f +- %.2f (%.1f %%)%s%s\n",
+          sc.name.c_str(), m * auto_dt, m, e.inner, e.wall, e.peak, e.peak_sd,
+          e.failed ? 0.0 : 100 * std::abs(e.peak / against.peak - 1), e.plateau, e.plateau_sd,
+          e.failed ? 0.0 : 100 * std::abs(e.plateau / against.plateau - 1),
+          e.failed ? " FAILED: " : "", e.error.substr(0, 110).c_str());
       std::fflush(stdout);
-      g_points.push_back(
-          {name, "peak", 1e-6, 1e-6 / auto_dt, ref.wall, 0.0, ref.failed, "reference"});
-      g_points.push_back(
-          {name, "plateau", 1e-6, 1e-6 / auto_dt, ref.wall, 0.0, ref.failed, "reference"});
-      const std::vector<double> multiples = rigid ? std::vector<double>{1, 2, 3, 4, 5, 6, 8, 12}
-                                                  : std::vector<double>{1, 1.2, 1.35, 1.5, 2};
-      for (double m : multiples) {
-        const FlumeRun r = run_flume(rigid, method, m * auto_dt, quick);
-        const double ep = r.failed ? 0.0 : std::abs(r.peak / ref.peak - 1.0);
-        const double eq = r.failed ? 0.0 : std::abs(r.plateau / ref.plateau - 1.0);
-        std::printf(
-            "%s: dt %.3g (%.2f x auto) wall %.1f s peak %.2f (%.1f %%) plateau %.2f (%.1f "
-            "%%)%s%s\n",
-            name.c_str(), m * auto_dt, m, r.wall, r.peak, 100 * ep, r.plateau, 100 * eq,
-            r.failed ? " FAILED: " : "", r.error.substr(0, 90).c_str());
-        std::fflush(stdout);
-        g_points.push_back({name, "peak", m * auto_dt, m, r.wall, ep, r.failed, ""});
-        g_points.push_back({name, "plateau", m * auto_dt, m, r.wall, eq, r.failed, ""});
-        if (r.failed) break;
-      }
+      if (e.failed) break;
     }
   }
 }
@@ -396,7 +471,7 @@ int main(int argc, char** argv) {
   csv << "series,metric,dt_s,multiple_of_auto,wall_s,relative_error,failed,note\n";
   for (const Point& p : g_points)
     csv << '"' << p.series << "\"," << p.metric << ',' << p.dt << ',' << p.multiple << ','
-        << p.wall_s << ',' << p.error << ',' << (p.failed ? 1 : 0) << ',' << p.note << '\n';
+        << p.wall_s << ',' << p.error << ',' << (p.failed ? 1 : 0) << ",\"" << p.note << "\"\n";
   chart(out + "/speed-accuracy.svg");
   chart(out + "/speed-accuracy.png");
   std::printf("wrote %s/speed_accuracy.csv and speed-accuracy.svg/.png\n", out.c_str());

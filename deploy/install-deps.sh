@@ -7,6 +7,9 @@ packages=(
   libeigen3-dev libspdlog-dev libgtest-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
+  # strict case-file JSON (RFC 8259, UTF-8) before protobuf's lenient parser; google.rpc.Status and
+  # BadRequest .proto files for the rich error model
+  nlohmann-json3-dev golang-github-gogo-googleapis-dev
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl

@@ -21,6 +21,23 @@ add_custom_command(
     ${SABODEM_PROTOS}
   DEPENDS ${SABODEM_PROTOS}
   COMMENT "protoc: sabodem/v1")
-add_library(sabodem_proto ${GEN_SRCS})
+# google.rpc.Status and its error details (BadRequest, ...), the standard rich error model: the
+# .proto files come from Debian's golang-github-gogo-googleapis-dev (plain proto3, no gogo
+# options); the generated C++ is ours, built here like our own.
+find_path(GOOGLEAPIS_PROTO_DIR google/rpc/error_details.proto
+  PATHS /usr/share/gocode/src/github.com/gogo/googleapis NO_DEFAULT_PATH)
+if(NOT GOOGLEAPIS_PROTO_DIR)
+  message(FATAL_ERROR "google/rpc/error_details.proto not found: install Debian's "
+    "golang-github-gogo-googleapis-dev (deploy/install-deps.sh does)")
+endif()
+set(RPC_PROTOS ${GOOGLEAPIS_PROTO_DIR}/google/rpc/status.proto
+  ${GOOGLEAPIS_PROTO_DIR}/google/rpc/error_details.proto)
+set(RPC_SRCS ${GEN}/google/rpc/status.pb.cc ${GEN}/google/rpc/error_details.pb.cc)
+add_custom_command(
+  OUTPUT ${RPC_SRCS}
+  COMMAND protobuf::protoc --proto_path=${GOOGLEAPIS_PROTO_DIR} --cpp_out=${GEN} ${RPC_PROTOS}
+  DEPENDS ${RPC_PROTOS}
+  COMMENT "protoc: google/rpc")
+add_library(sabodem_proto ${GEN_SRCS} ${RPC_SRCS})
 target_include_directories(sabodem_proto PUBLIC ${GEN})
 target_link_libraries(sabodem_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)

@@ -3,9 +3,13 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "engine/scene/case_builder.h"
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
+#include "server/field_ranges.h"
 
 namespace sabodem::server {
 namespace {
@@ -44,9 +48,52 @@ void contact_to(const ContactParams& p, v1::ContactLaw* m) {
   m->set_rolling_damping_ratio(p.rolling_damping_ratio);
 }
 
+// Protobuf's JSON parser is lenient where a case file must not be: it takes "yes" for true. The
+// text is therefore read once more as strict JSON and every value held to its field's JSON type
+// (proto3 JSON still allows numbers as strings, "NaN" among them: the field checks refuse those).
+std::string strict_types(const nlohmann::json& j, const google::protobuf::Descriptor* d,
+                         const std::string& prefix) {
+  if (!j.is_object()) return "";
+  for (const auto& [key, value] : j.items()) {
+    const google::protobuf::FieldDescriptor* f = d->FindFieldByName(key);
+    if (!f) f = d->FindFieldByCamelcaseName(key);
+    if (!f) continue;  // the protobuf parser names unknown fields
+    const std::string path = prefix + f->name();
+    auto one = [&](const nlohmann::json& v, const std::string& at) -> std::string {
+      if (v.is_null()) return "";
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_BOOL && !v.is_boolean())
+        return at + ": must be true or false, got " + v.dump();
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE)
+        return strict_types(v, f->message_type(), at + ".");
+      return "";
+    };
+    if (f->is_repeated() && value.is_array()) {
+      for (std::size_t i = 0; i < value.size(); ++i)
+        if (std::string e = one(value[i], path + "[" + std::to_string(i) + "]"); !e.empty())
+          return e;
+    } else if (std::string e = one(value, path); !e.empty()) {
+      return e;
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 Result<v1::Case> parse_case_json(const std::string& text) {
+  if (text.size() > kMaxCaseJsonBytes)
+    return Error::invalid("case_json", "at most " + std::to_string(kMaxCaseJsonBytes) +
+                                           " bytes, got " + std::to_string(text.size()));
+  if (std::size_t bad = first_invalid_utf8(text); bad != std::string::npos)
+    return Error::invalid("case_json", "not UTF-8 text: byte " + std::to_string(bad) +
+                                           " starts no valid UTF-8 sequence");
+  const nlohmann::json strict = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!strict.is_discarded()) {
+    if (std::string e = strict_types(strict, v1::Case::descriptor(), ""); !e.empty()) {
+      const std::size_t colon = e.find(": ");
+      return Error::invalid(e.substr(0, colon), e.substr(colon + 2));
+    }
+  }
   v1::Case c;
   google::protobuf::util::JsonParseOptions opt;
   opt.ignore_unknown_fields = false;
@@ -295,6 +342,13 @@ v1::Case to_proto(const CaseSettings& s) {
 
 std::vector<Violation> validate(const v1::Case& c, CaseSettings* out) {
   std::vector<Violation> v;
+  check_fields(c, &v);
+  if (!v.empty()) {
+    // each field alone first: a NaN must not reach a check that combines it with others and
+    // names one of those instead
+    if (out) *out = to_settings(c, nullptr);
+    return v;
+  }
   CaseSettings s = to_settings(c, &v);
   for (const Error& e : validate_case(s)) v.push_back({e.field, e.message});
   if (out) *out = s;
@@ -310,17 +364,51 @@ std::string case_to_json(const v1::Case& c) {
   return out;
 }
 
+namespace {
+
+// The rich error model (google.rpc.Status in the grpc-status-details-bin trailer): the text for
+// people, the details for programs.
+grpc::Status with_detail(grpc::StatusCode code, const std::string& msg,
+                         const google::protobuf::Message* detail) {
+  if (!detail) return {code, msg};
+  google::rpc::Status st;
+  st.set_code(static_cast<int>(code));
+  st.set_message(msg);
+  st.add_details()->PackFrom(*detail);
+  return {code, msg, st.SerializeAsString()};
+}
+
+}  // namespace
+
 grpc::Status to_grpc_status(const Error& e) {
   const std::string msg = e.to_string();
   switch (e.code) {
-    case ErrorCode::kInvalidArgument:
-      return {grpc::StatusCode::INVALID_ARGUMENT, msg};
-    case ErrorCode::kLimitExceeded:
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED, msg};
+    case ErrorCode::kInvalidArgument: {
+      if (e.field.empty()) return {grpc::StatusCode::INVALID_ARGUMENT, msg};
+      return invalid_argument({{e.field, e.message}}, msg);
+    }
+    case ErrorCode::kLimitExceeded: {
+      google::rpc::QuotaFailure q;
+      auto* v = q.add_violations();
+      v->set_subject(e.field);
+      v->set_description(e.message);
+      return with_detail(grpc::StatusCode::RESOURCE_EXHAUSTED, msg, &q);
+    }
     case ErrorCode::kCancelled:
       return {grpc::StatusCode::CANCELLED, msg};
     case ErrorCode::kInstability:
       return {grpc::StatusCode::FAILED_PRECONDITION, msg};
+    case ErrorCode::kFailedPrecondition:
+      return {grpc::StatusCode::FAILED_PRECONDITION, msg};
+    case ErrorCode::kAlreadyExists: {
+      google::rpc::ResourceInfo r;
+      r.set_resource_type("sabodem.v1.Job");
+      r.set_resource_name(e.field);  // the job that holds the name
+      r.set_description(e.message);
+      return with_detail(grpc::StatusCode::ALREADY_EXISTS, e.message, &r);
+    }
+    case ErrorCode::kNotFound:
+      return {grpc::StatusCode::NOT_FOUND, msg};
     case ErrorCode::kIo:
       return {grpc::StatusCode::UNAVAILABLE, msg};
     case ErrorCode::kInternal:
@@ -329,11 +417,21 @@ grpc::Status to_grpc_status(const Error& e) {
   return {grpc::StatusCode::UNKNOWN, msg};
 }
 
-grpc::Status invalid_argument(const std::vector<Violation>& v) {
-  std::ostringstream os;
-  os << "invalid case (" << v.size() << (v.size() == 1 ? " problem" : " problems") << "):";
-  for (const Violation& x : v) os << "\n  " << x.field << ": " << x.description;
-  return {grpc::StatusCode::INVALID_ARGUMENT, os.str()};
+grpc::Status invalid_argument(const std::vector<Violation>& v, const std::string& message) {
+  std::string msg = message;
+  if (msg.empty()) {
+    std::ostringstream os;
+    os << "invalid case (" << v.size() << (v.size() == 1 ? " problem" : " problems") << "):";
+    for (const Violation& x : v) os << "\n  " << x.field << ": " << x.description;
+    msg = os.str();
+  }
+  google::rpc::BadRequest br;
+  for (const Violation& x : v) {
+    auto* fv = br.add_field_violations();
+    fv->set_field(x.field);
+    fv->set_description(x.description);
+  }
+  return with_detail(grpc::StatusCode::INVALID_ARGUMENT, msg, &br);
 }
 
 }  // namespace sabodem::server

@@ -36,6 +36,8 @@ std::vector<Violation> validate(const v1::Case& c, CaseSettings* settings_out);
 
 std::string case_to_json(const v1::Case& c);  // pretty, proto field names
 grpc::Status to_grpc_status(const Error& e);
-grpc::Status invalid_argument(const std::vector<Violation>& v);
+// INVALID_ARGUMENT with a google.rpc.BadRequest detail holding every violation; the message
+// lists them too unless one is given.
+grpc::Status invalid_argument(const std::vector<Violation>& v, const std::string& message = "");
 
 }  // namespace sabodem::server

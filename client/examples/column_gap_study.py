@@ -73,7 +73,7 @@ def main():
         dam["columns_per_face"] = max(2, int((width - d) // (gap + d)) + 1)
 
         case["name"] = f"{case.get('name', 'case')}-gap-{gap * 1000:.0f}mm"
-        spec = service_pb2.CaseSpec(case_json=json.dumps(case))
+        spec = service_pb2.CaseSpec(case_json=json.dumps(case).encode())
         job = stub.SubmitCase(service_pb2.SubmitCaseRequest(request_id=case["name"], spec=spec))
         jobs.append((gap, job))
         print(f"gap {gap * 1000:.0f} mm: job {job.id}, design load {job.estimate.design_load_n:.1f} N")

@@ -14,6 +14,12 @@ const char* to_string(ErrorCode code) {
       return "cancelled";
     case ErrorCode::kIo:
       return "i/o error";
+    case ErrorCode::kAlreadyExists:
+      return "already exists";
+    case ErrorCode::kNotFound:
+      return "not found";
+    case ErrorCode::kFailedPrecondition:
+      return "failed precondition";
     case ErrorCode::kInternal:
       return "internal error";
   }

@@ -15,7 +15,10 @@ enum class ErrorCode {
   kLimitExceeded,    // a resource limit (elements, steps, bytes, wall time) was hit
   kCancelled,        // a caller asked the run to stop
   kIo,               // reading or writing a file failed
-  kInternal,         // a bug: an invariant did not hold
+  kAlreadyExists,    // a name (a request id) is taken by something else; `field` names it
+  kNotFound,         // no such thing (a job id)
+  kFailedPrecondition,  // the request is fine, the state is not (deleting a running job)
+  kInternal,            // a bug: an invariant did not hold
 };
 
 const char* to_string(ErrorCode code);

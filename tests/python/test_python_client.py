@@ -22,7 +22,7 @@ class PythonClient(unittest.TestCase):
         with lib.Server() as srv:
             channel = grpc.insecure_channel(srv.address)
             stub = service_pb2_grpc.SimulationStub(channel)
-            spec = service_pb2.CaseSpec(case_json=json.dumps(lib.small_case(0.2)))
+            spec = service_pb2.CaseSpec(case_json=json.dumps(lib.small_case(0.2)).encode())
             job = stub.SubmitCase(service_pb2.SubmitCaseRequest(request_id="py-1", spec=spec),
                                   timeout=60)
             self.assertTrue(job.id.startswith("job-"))
@@ -39,7 +39,7 @@ class PythonClient(unittest.TestCase):
             self.assertEqual(done.progress.load_samples, len(seqs))
             self.assertGreater(done.summary.peak_load_n, 0.0)
             # a bad case answers INVALID_ARGUMENT naming the field, in any language
-            bad = service_pb2.CaseSpec(case_json=json.dumps({"flow": {"depth_m": -0.1}}))
+            bad = service_pb2.CaseSpec(case_json=json.dumps({"flow": {"depth_m": -0.1}}).encode())
             with self.assertRaises(grpc.RpcError) as err:
                 stub.SubmitCase(service_pb2.SubmitCaseRequest(spec=bad), timeout=30)
             self.assertEqual(err.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)

@@ -102,6 +102,9 @@ int exit_code_for(const grpc::Status& s) {
     case grpc::StatusCode::UNAUTHENTICATED:
     case grpc::StatusCode::PERMISSION_DENIED:
       return kUnauthenticated;
+    case grpc::StatusCode::ALREADY_EXISTS:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return kConflict;
     default:
       return kError;
   }

@@ -2,7 +2,7 @@
 //   sabodem run CASE [--out DIR]        submit, watch live, fetch the results folder
 //   sabodem submit CASE                 print the job id
 //   sabodem watch JOB                   live progress and load chart until the job ends
-//   sabodem status JOB | list | cancel JOB | fetch JOB [--out DIR] | validate CASE
+//   sabodem status JOB | list | cancel JOB | delete JOB | fetch JOB [--out DIR] | validate CASE
 // --server HOST:PORT (or SABODEM_SERVER) picks a server; without one, `run`, `validate` and the
 // rest use an in-process server on the local data directory (SABODEM_DATA_DIR).
 #include <google/protobuf/util/json_util.h>
@@ -34,7 +34,8 @@ using namespace sabodem::cli;
 namespace {
 
 bool is_final(v1::JobState s) {
-  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
+  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED ||
+         s == v1::DAMAGED;
 }
 
 std::atomic<bool> g_interrupted{false};
@@ -475,6 +476,18 @@ int cmd_cancel(Connection& c, const std::string& id) {
   return kOk;
 }
 
+int cmd_delete(Connection& c, const std::string& id) {
+  v1::DeleteJobRequest req;
+  req.set_id(id);
+  v1::DeleteJobResponse resp;
+  auto ctx = c.context(60);
+  const grpc::Status st = c.stub().DeleteJob(ctx.get(), req, &resp);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  std::printf("%s: deleted (%.1f MiB freed)\n", id.c_str(),
+              static_cast<double>(resp.freed_bytes()) / (1 << 20));
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -506,6 +519,8 @@ int main(int argc, char** argv) {
   auto* list_cmd = app.add_subcommand("list", "every job the server has");
   auto* cancel_cmd = app.add_subcommand("cancel", "cancel a job");
   cancel_cmd->add_option("job", job_id, "job id")->required();
+  auto* delete_cmd = app.add_subcommand("delete", "delete a finished job and its stored files");
+  delete_cmd->add_option("job", job_id, "job id")->required();
   auto* fetch_cmd = app.add_subcommand("fetch", "download a job's results folder");
   fetch_cmd->add_option("job", job_id, "job id")->required();
   fetch_cmd->add_option("--out", out_dir, "results folder (default results/<job>)");
@@ -532,6 +547,7 @@ int main(int argc, char** argv) {
   if (*status_cmd) return cmd_status(conn, g, job_id);
   if (*list_cmd) return cmd_list(conn, g);
   if (*cancel_cmd) return cmd_cancel(conn, job_id);
+  if (*delete_cmd) return cmd_delete(conn, job_id);
   if (*fetch_cmd) return fetch(conn, g, job_id, out_dir);
   if (*watch_cmd) return watch(conn, g, job_id, OnInterrupt::kDetach);
   if (*submit_cmd) {

@@ -1,7 +1,9 @@
 find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(sabodem_server_lib
   case_mapping.cc
+  field_ranges.cc
   record_log.cc
   job_store.cc
   job_manager.cc
@@ -10,7 +12,7 @@ add_library(sabodem_server_lib
   server_runtime.cc)
 target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
-  gRPC::grpc++_reflection spdlog::spdlog Threads::Threads)
+  spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
 
 add_executable(sabodem-server server_main.cc)

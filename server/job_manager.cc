@@ -7,9 +7,13 @@
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
@@ -101,6 +105,8 @@ class JobObserver : public Observer {
   JobObserver(std::shared_ptr<JobEntry> e, const Structure& st, const ServerLimits& lim, int member,
               int members, double end_time, double dt)
       : e_(std::move(e)),
+        loads_(e_->files->loads_writer()),
+        snapshots_(e_->files->snapshots_writer()),
         st_(st),
         lim_(lim),
         member_(member),
@@ -114,7 +120,7 @@ class JobObserver : public Observer {
   void on_sample(const Sample& s) override {
     if (failed_) return;
     history.add(s);
-    RecordLog& log = e_->files->loads();
+    RecordLog& log = *loads_;
     const auto seq = static_cast<std::int64_t>(log.size());
     if (Status st = log.append(to_proto(s, st_, seq, member_).SerializeAsString()); !st) {
       fail(st.error().to_string());
@@ -139,7 +145,7 @@ class JobObserver : public Observer {
 
   void on_snapshot(const Snapshot& s) override {
     if (failed_ || member_ != 0) return;  // snapshots of the first ensemble member
-    RecordLog& log = e_->files->snapshots();
+    RecordLog& log = *snapshots_;
     const auto index = static_cast<std::int64_t>(log.size());
     if (Status st = log.append(to_proto(s, index).SerializeAsString()); !st) {
       fail(st.error().to_string());
@@ -170,13 +176,13 @@ class JobObserver : public Observer {
     p->set_steps(s.step);
     p->set_steps_per_s(rate);
     p->set_eta_s(rate > 0.0 ? (total_sim - done_sim) / dt_ / rate : 0.0);
-    p->set_load_samples(static_cast<std::int64_t>(e_->files->loads().size()));
+    p->set_load_samples(static_cast<std::int64_t>(loads_->size()));
     p->set_ensemble_member(member_);
     ++e_->version;
     e_->changed.notify_all();
   }
   void check_bytes() {
-    const std::uint64_t bytes = e_->files->loads().bytes() + e_->files->snapshots().bytes();
+    const std::uint64_t bytes = loads_->bytes() + snapshots_->bytes();
     if (lim_.max_output_bytes > 0 && bytes > lim_.max_output_bytes)
       fail("output limit of " + std::to_string(lim_.max_output_bytes) + " bytes reached");
   }
@@ -187,6 +193,7 @@ class JobObserver : public Observer {
   }
 
   std::shared_ptr<JobEntry> e_;
+  std::shared_ptr<RecordLog> loads_, snapshots_;
   const Structure& st_;
   const ServerLimits& lim_;
   int member_, members_;
@@ -197,6 +204,27 @@ class JobObserver : public Observer {
 };
 
 }  // namespace
+
+Derived derive(const Scene& scene, const CaseSettings& c, int members) {
+  Derived d;
+  const double dt = scene.world->dt();
+  const double end = c.output.end_time_s;
+  d.steps = std::ceil(end / dt) * members;
+  d.samples = (std::floor(end / c.output.sample_interval_s) + 1) * members;
+  // a snapshot at most every step, whatever the interval asks
+  const double steps_one = std::ceil(end / dt);
+  d.snapshots = c.output.snapshot_interval_s > 0.0
+                    ? std::min(std::floor(end / c.output.snapshot_interval_s), steps_one) + 1
+                    : 0.0;
+  // record sizes as LoadSample and SnapshotChunk encode them (8 bytes of frame each): a sample
+  // ~70 bytes and ~50 per dam member, a snapshot ~50 bytes per element
+  const double members_of_dam = static_cast<double>(scene.world->structure().members.size());
+  const double elements = static_cast<double>(scene.info.boulders + scene.info.structure_cylinders +
+                                              scene.info.structure_spheres);
+  d.stored_bytes =
+      d.samples * (78.0 + 50.0 * members_of_dam) + d.snapshots * (24.0 + 50.0 * elements);
+  return d;
+}
 
 void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::RunEstimate* est) {
   const World& w = *scene.world;
@@ -216,8 +244,11 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_inner_margin(ts.inner_margin);
   est->set_multi_rate(ts.multi_rate);
   est->set_threads(w.threads());
-  est->set_steps(std::llround(c.output.end_time_s / ts.dt_s) * members);
-  est->set_samples(std::llround(c.output.end_time_s / c.output.sample_interval_s + 1) * members);
+  const Derived d = derive(scene, c, members);
+  est->set_steps(d.steps < 9e18 ? static_cast<std::int64_t>(d.steps) : -1);
+  est->set_samples(d.samples < 9e18 ? static_cast<std::int64_t>(d.samples) : -1);
+  est->set_snapshots(d.snapshots < 9e18 ? static_cast<std::int64_t>(d.snapshots) : -1);
+  est->set_stored_bytes(d.stored_bytes < 9e18 ? static_cast<std::int64_t>(d.stored_bytes) : -1);
   est->set_memory_bytes(static_cast<std::int64_t>(scene.info.memory_estimate_bytes));
   est->set_design_load_n(scene.info.design.sediment_load_n);
   est->set_fluid_force_n(scene.info.design.fluid_force_n);
@@ -235,41 +266,102 @@ JobManager::~JobManager() {
   stop();
 }
 
+namespace {
+
+// What the logs of a job that stopped mid-run hold: its counts come from there, not from the
+// last progress record (written a few times a second, and not at all at a crash).
+void counts_from_logs(JobEntry& e, const std::string& id) {
+  v1::Progress* p = e.job.mutable_progress();
+  for (const char* name : {"loads.log", "snapshots.log"}) {
+    const bool loads = std::string(name) == "loads.log";
+    auto log = loads ? e.files->loads() : e.files->snapshots();
+    if (!log) {
+      e.job.set_state(v1::DAMAGED);
+      e.job.set_error(std::string(name) + ": " + log.error().message);
+      spdlog::error("job {}: {}", id, e.job.error());
+      continue;
+    }
+    const RecordLog& l = **log;
+    if (loads) {
+      p->set_load_samples(static_cast<std::int64_t>(l.size()));
+      if (l.size() > 0) {
+        auto last = l.read(l.size() - 1, 1);
+        v1::LoadSample ls;
+        if (last && !last->empty() && ls.ParseFromString(last->front())) {
+          p->set_sim_time_s(ls.t_s());
+          const int members = std::max(1, e.ensemble_members);
+          const double end = p->end_time_s() > 0 ? p->end_time_s() : e.settings.output.end_time_s;
+          if (end > 0)
+            p->set_fraction(
+                std::min(1.0, (ls.ensemble_member() * end + ls.t_s()) / (members * end)));
+        }
+      }
+    } else {
+      p->set_snapshots(static_cast<std::int64_t>(l.size()));
+    }
+    // each damaged stretch once, in the record and in the log
+    for (const LogDamage& d : l.damage()) {
+      bool known = false;
+      for (const v1::DataLoss& k : e.job.data_loss())
+        known = known || (k.file() == name && k.offset() == static_cast<std::int64_t>(d.offset));
+      if (known) continue;
+      v1::DataLoss* x = e.job.add_data_loss();
+      x->set_file(name);
+      x->set_offset(static_cast<std::int64_t>(d.offset));
+      x->set_bytes(static_cast<std::int64_t>(d.bytes));
+      x->set_first_record(static_cast<std::int64_t>(d.first_record));
+      x->set_lost_records(1);
+      x->set_detail(d.detail);
+      spdlog::error(
+          "job {}: {} damaged at byte {} ({} bytes, {}): the record after #{} is lost, the rest "
+          "is read as stored",
+          id, name, d.offset, d.bytes, d.detail, d.first_record);
+    }
+  }
+}
+
+}  // namespace
+
 Status JobManager::start() {
   if (Status s = store_.open(); !s) return s;
   auto jobs = store_.load_all();
   if (!jobs) return jobs.error();
-  for (v1::Job& job : *jobs) {
+  for (StoredJob& stored : *jobs) {
+    v1::Job& job = stored.job;
     auto e = std::make_shared<JobEntry>();
-    e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()), true);
-    if (Status s = e->files->open(); !s) return s;
-    if (job.state() == v1::RUNNING) {
-      // the server stopped (or died) while it ran: what it stored stays, the job ends here
-      job.set_state(v1::INTERRUPTED);
-      job.set_error("the server stopped while the job ran");
-      *job.mutable_finished() = now_ts();
-      (void)e->files->save_job(job);
-    }
+    e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()));
     e->job = job;
-    if (job.state() == v1::QUEUED) {
+    if (!stored.damaged) {
       auto text = store_.read_case(job.id());
       auto parsed = text ? parse_case_json(*text) : Result<v1::Case>(text.error());
-      if (!parsed) {
-        e->job.set_state(v1::FAILED);
-        e->job.set_error("stored case unreadable: " + parsed.error().to_string());
-        (void)e->files->save_job(e->job);
-      } else {
+      if (parsed) {
         e->settings = to_settings(*parsed, nullptr);
         e->settings.max_elements = limits_.max_elements;
         e->ensemble_members = parsed->ensemble().has_members() ? parsed->ensemble().members() : 1;
-        queue_.push_back(e);
+      } else if (job.state() == v1::QUEUED || job.state() == v1::RUNNING) {
+        e->job.set_state(v1::FAILED);
+        e->job.set_error("stored case unreadable: " + parsed.error().to_string());
       }
+      if (e->job.state() == v1::RUNNING) {
+        // the server stopped (or died) while it ran: what it stored stays, the job ends here
+        e->job.set_state(v1::INTERRUPTED);
+        e->job.set_error("the server stopped while the job ran");
+        *e->job.mutable_finished() = now_ts();
+      }
+      // every log is read once: a damaged record is reported now, not when someone streams it
+      counts_from_logs(*e, job.id());
+      if (!(e->job.SerializeAsString() == job.SerializeAsString())) {
+        std::lock_guard<std::mutex> lock(e->mu);
+        save(*e);
+      }
+      if (e->job.state() == v1::QUEUED) queue_.push_back(e);
     }
     jobs_[job.id()] = e;
     order_.push_back(job.id());
-    if (!job.request_id().empty()) by_request_[job.request_id()] = job.id();
+    if (!e->job.request_id().empty()) by_request_[e->job.request_id()] = job.id();
   }
   spdlog::info("job store {}: {} jobs, {} queued", store_.data_dir(), order_.size(), queue_.size());
+  enforce_retention();
   for (int i = 0; i < workers_; ++i) threads_.emplace_back([this] { worker(); });
   return {};
 }
@@ -286,12 +378,101 @@ void JobManager::stop() {
   threads_.clear();
 }
 
-Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, const v1::Case& c) {
-  std::unique_lock<std::mutex> lock(mu_);
-  if (!request_id.empty()) {
-    if (auto it = by_request_.find(request_id); it != by_request_.end())
-      return Submitted{jobs_[it->second]->snapshot(), true};
+Plan JobManager::plan(const v1::Case& c) const {
+  Plan p;
+  p.violations = validate(c, &p.settings);
+  if (!p.violations.empty()) return p;
+  p.settings.max_elements = limits_.max_elements;
+  for (const Error& e : validate_case(p.settings)) {
+    if (e.code == ErrorCode::kLimitExceeded)
+      p.limits.push_back(e);
+    else
+      p.violations.push_back({e.field, e.message});
   }
+  if (!p.violations.empty() || !p.limits.empty()) return p;
+  apply_core_budget(p.settings);
+  p.members = c.ensemble().has_members() ? c.ensemble().members() : 1;
+  auto scene = build_case(p.settings);  // the time step and its margin need the built scene
+  if (!scene) {
+    p.violations.push_back({scene.error().field, scene.error().message});
+    return p;
+  }
+  const double dt = scene->world->dt();
+  if (!(dt > 0.0 && std::isfinite(dt))) {
+    p.violations.push_back(
+        {"numerics.time_step_s",
+         "the case gives a step of " + std::to_string(dt) + " s: not a usable time step"});
+    return p;
+  }
+  const Derived d = derive(*scene, p.settings, p.members);
+  auto too_many = [&](double n, double limit, const std::string& field, const std::string& what,
+                      const std::string& hint) {
+    if (std::isfinite(n) && n <= limit) return;
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.4g", n);
+    p.limits.push_back(
+        Error{ErrorCode::kLimitExceeded,
+              "the case needs " + std::string(buf) + " " + what + "; this server allows at most " +
+                  std::to_string(static_cast<long long>(limit)) + " per job (" + hint + ")",
+              field});
+  };
+  too_many(d.steps, static_cast<double>(limits_.max_steps), "output.end_time_s", "steps",
+           "raise numerics.time_step_s or lower output.end_time_s");
+  too_many(d.snapshots, static_cast<double>(limits_.max_snapshots), "output.snapshot_interval_s",
+           "snapshots", "raise output.snapshot_interval_s");
+  too_many(d.stored_bytes, static_cast<double>(limits_.max_output_bytes),
+           c.output().has_snapshot_interval_s() ? "output.snapshot_interval_s"
+                                                : "output.sample_interval_s",
+           "stored bytes", "raise output.snapshot_interval_s or output.sample_interval_s");
+  too_many(static_cast<double>(scene->info.memory_estimate_bytes),
+           static_cast<double>(limits_.max_memory_bytes), "boulders.count", "bytes of memory",
+           "fewer boulders or dam elements");
+  fill_estimate(*scene, p.settings, p.members, p.job.mutable_estimate());
+  for (std::size_t m = 0; m < scene->world->structure().members.size(); ++m) {
+    const Member& mem = scene->world->structure().members[m];
+    v1::MemberInfo* mi = p.job.add_members();
+    mi->set_index(static_cast<std::int32_t>(m));
+    mi->set_name(mem.name);
+    mi->set_kind(to_string(mem.kind));
+    mi->set_elements(static_cast<std::int32_t>(mem.elements.size()));
+  }
+  return p;
+}
+
+namespace {
+
+std::string fingerprint(const v1::Case& c) {
+  std::string out;
+  google::protobuf::io::StringOutputStream raw(&out);
+  google::protobuf::io::CodedOutputStream coded(&raw);
+  coded.SetSerializationDeterministic(true);
+  c.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return out;
+}
+
+}  // namespace
+
+Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, const v1::Case& c,
+                                                 std::vector<Violation>* violations) {
+  const std::string print = fingerprint(c);
+  // AIP-155: the same request id is the same request only with the same case
+  auto same_request = [&]() -> std::optional<Result<Submitted>> {
+    if (request_id.empty()) return std::nullopt;
+    auto it = by_request_.find(request_id);
+    if (it == by_request_.end()) return std::nullopt;
+    v1::Job existing = jobs_[it->second]->snapshot();
+    if (existing.submitted_case() != print)
+      return Result<Submitted>(Error{ErrorCode::kAlreadyExists,
+                                     "request_id '" + request_id + "' was used for job " +
+                                         existing.id() +
+                                         " with a different case; use a new request id for a new "
+                                         "case (or the same case to get that job back)",
+                                     existing.id()});
+    return Result<Submitted>(Submitted{existing, true});
+  };
+  std::unique_lock<std::mutex> lock(mu_);
+  if (auto r = same_request()) return *r;
   if (queue_.size() >= limits_.max_queue)
     return Error{
         ErrorCode::kLimitExceeded,
@@ -299,57 +480,34 @@ Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, 
         ""};
   lock.unlock();
 
-  CaseSettings settings;
-  std::vector<Violation> v = validate(c, &settings);
-  if (!v.empty()) {
+  Plan p = plan(c);
+  if (!p.violations.empty()) {
+    if (violations) *violations = p.violations;
     // every problem, each with its field path, in one message
-    return Error{ErrorCode::kInvalidArgument, invalid_argument(v).error_message(), ""};
+    return Error{ErrorCode::kInvalidArgument, invalid_argument(p.violations).error_message(), ""};
   }
-  settings.max_elements = limits_.max_elements;
-  apply_core_budget(settings);
-  const int members = c.ensemble().has_members() ? c.ensemble().members() : 1;
-  auto scene = build_case(settings);  // checks the time step against the built scene
-  if (!scene) return scene.error();
-  v1::Job job;
-  fill_estimate(*scene, settings, members, job.mutable_estimate());
-  if (job.estimate().steps() > limits_.max_steps)
-    return Error{ErrorCode::kLimitExceeded,
-                 "the case needs " + std::to_string(job.estimate().steps()) +
-                     " steps; this server runs at most " + std::to_string(limits_.max_steps) +
-                     " per job (raise numerics.time_step_s or lower output.end_time_s)",
-                 "output.end_time_s"};
-  for (std::size_t m = 0; m < scene->world->structure().members.size(); ++m) {
-    const Member& mem = scene->world->structure().members[m];
-    v1::MemberInfo* mi = job.add_members();
-    mi->set_index(static_cast<std::int32_t>(m));
-    mi->set_name(mem.name);
-    mi->set_kind(to_string(mem.kind));
-    mi->set_elements(static_cast<std::int32_t>(mem.elements.size()));
-  }
-  scene.value().world.reset();  // the worker builds its own
+  if (!p.limits.empty()) return p.limits.front();
+  v1::Job job = std::move(p.job);
 
   lock.lock();
-  if (!request_id.empty()) {  // a twin request may have landed meanwhile
-    if (auto it = by_request_.find(request_id); it != by_request_.end())
-      return Submitted{jobs_[it->second]->snapshot(), true};
-  }
+  if (auto r = same_request()) return *r;  // a twin request may have landed meanwhile
   if (queue_.size() >= limits_.max_queue)
     return Error{ErrorCode::kLimitExceeded, "the job queue is full; retry later", ""};
   job.set_id(store_.new_id());
   job.set_request_id(request_id);
-  job.set_name(settings.name);
+  job.set_name(p.settings.name);
   job.set_state(v1::QUEUED);
+  job.set_submitted_case(print);
   *job.mutable_created() = now_ts();
-  job.mutable_progress()->set_end_time_s(settings.output.end_time_s);
-  v1::Case normalized = to_proto(settings);
+  job.mutable_progress()->set_end_time_s(p.settings.output.end_time_s);
+  v1::Case normalized = to_proto(p.settings);
   *normalized.mutable_ensemble() = c.ensemble();
   if (Status s = store_.create(job, case_to_json(normalized)); !s) return s.error();
   auto e = std::make_shared<JobEntry>();
   e->job = job;
-  e->settings = settings;
-  e->ensemble_members = members;
-  e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()), true);
-  if (Status s = e->files->open(); !s) return s.error();
+  e->settings = p.settings;
+  e->ensemble_members = p.members;
+  e->files = std::make_unique<JobFiles>(store_.job_dir(job.id()));
   jobs_[job.id()] = e;
   order_.push_back(job.id());
   if (!request_id.empty()) by_request_[request_id] = job.id();
@@ -376,7 +534,7 @@ std::vector<std::shared_ptr<JobEntry>> JobManager::list() {
 
 Result<v1::Job> JobManager::cancel(const std::string& id) {
   std::shared_ptr<JobEntry> e = find(id);
-  if (!e) return Error::invalid("id", "no job " + id);
+  if (!e) return Error{ErrorCode::kNotFound, "no job " + id, "id"};
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = std::find(queue_.begin(), queue_.end(), e);
@@ -390,17 +548,96 @@ Result<v1::Job> JobManager::cancel(const std::string& id) {
   return e->snapshot();
 }
 
+Result<std::uint64_t> JobManager::remove(const std::string& id) {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto it = jobs_.find(id);
+  if (it == jobs_.end()) return Error{ErrorCode::kNotFound, "no job " + id, "id"};
+  std::shared_ptr<JobEntry> e = it->second;
+  const v1::Job job = e->snapshot();
+  if (!JobEntry::is_final(job.state()))
+    return Error{
+        ErrorCode::kFailedPrecondition,
+        "job " + id + " is " + v1::JobState_Name(job.state()) + ": cancel it first, then delete it",
+        "id"};
+  jobs_.erase(it);
+  order_.erase(std::remove(order_.begin(), order_.end(), id), order_.end());
+  if (!job.request_id().empty()) by_request_.erase(job.request_id());
+  lock.unlock();
+  // streams that still hold the entry keep reading through the file descriptors they have
+  auto freed = store_.remove(id);
+  if (freed) spdlog::info("job {} deleted ({} bytes)", id, *freed);
+  return freed;
+}
+
+void JobManager::enforce_retention() {
+  if (limits_.keep_jobs == 0 && limits_.keep_days <= 0.0) return;
+  std::vector<std::string> expired;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::int64_t now = now_ts().seconds();
+    std::size_t finished = 0;
+    for (const std::string& id : order_)
+      if (JobEntry::is_final(jobs_[id]->snapshot().state())) ++finished;
+    for (const std::string& id : order_) {  // oldest first
+      const v1::Job j = jobs_[id]->snapshot();
+      if (!JobEntry::is_final(j.state())) continue;
+      const std::int64_t at =
+          j.finished().seconds() > 0 ? j.finished().seconds() : j.created().seconds();
+      const bool too_old = limits_.keep_days > 0.0 && now - at > limits_.keep_days * 86400.0;
+      const bool too_many = limits_.keep_jobs > 0 && finished > limits_.keep_jobs;
+      if (too_old || too_many) {
+        expired.push_back(id);
+        --finished;
+      }
+    }
+  }
+  for (const std::string& id : expired) {
+    if (auto r = remove(id); !r)
+      spdlog::warn("retention: job {}: {}", id, r.error().message);
+    else
+      spdlog::info("retention: job {} removed (--keep-jobs {}, --keep-days {})", id,
+                   limits_.keep_jobs, limits_.keep_days);
+  }
+}
+
+void JobManager::save(JobEntry& e) {
+  if (Status s = e.files->save_job(e.job); !s) {
+    if (!e.unsaved)
+      spdlog::error("job {}: its state ({}) cannot be written: {}; retrying every 5 s", e.job.id(),
+                    v1::JobState_Name(e.job.state()), s.error().message);
+    e.unsaved = true;
+    return;
+  }
+  if (e.unsaved) spdlog::info("job {}: state written at last", e.job.id());
+  e.unsaved = false;
+}
+
+void JobManager::retry_unsaved() {
+  for (const auto& e : list()) {
+    std::lock_guard<std::mutex> lock(e->mu);
+    if (e->unsaved) save(*e);
+  }
+}
+
 void JobManager::worker() {
   for (;;) {
     std::shared_ptr<JobEntry> e;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      const bool woke = queue_cv_.wait_for(lock, std::chrono::seconds(5),
+                                           [&] { return stopping_ || !queue_.empty(); });
       if (stopping_) return;
+      if (!woke) {
+        lock.unlock();
+        retry_unsaved();
+        continue;
+      }
       e = queue_.front();
       queue_.pop_front();
     }
     run(e);
+    retry_unsaved();
+    enforce_retention();
   }
 }
 
@@ -410,10 +647,10 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
   e->job.set_state(state);
   e->job.set_error(error);
   *e->job.mutable_finished() = now_ts();
-  (void)e->files->loads().sync();
-  (void)e->files->snapshots().sync();
-  if (Status s = e->files->save_job(e->job); !s)
-    spdlog::error("job {}: {}", e->job.id(), s.error().message);
+  if (auto l = e->files->loads_writer()) (void)l->sync();
+  if (auto l = e->files->snapshots_writer()) (void)l->sync();
+  e->files->close();  // a finished job holds no file descriptor
+  save(*e);
   ++e->version;
   e->changed.notify_all();
   spdlog::info("job {} {}{}{}", e->job.id(), v1::JobState_Name(state), error.empty() ? "" : ": ",
@@ -445,11 +682,15 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED, "cancelled before it started");
     return;
   }
+  if (Status s = e->files->open_for_writing(); !s) {
+    finish(e, v1::FAILED, s.error().to_string());
+    return;
+  }
   {
     std::lock_guard<std::mutex> lock(e->mu);
     e->job.set_state(v1::RUNNING);
     *e->job.mutable_started() = now_ts();
-    (void)e->files->save_job(e->job);
+    save(*e);
     ++e->version;
     e->changed.notify_all();
   }
@@ -503,6 +744,13 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
       } else {
         finish(e, v1::FAILED, st.error().to_string());
       }
+      return;
+    }
+    if (w.steps() == 0) {
+      // nothing was simulated: an answer of 0 N would look like a result
+      finish(e, v1::FAILED,
+             "no time step was taken (end time " + std::to_string(s.output.end_time_s) +
+                 " s, step " + std::to_string(w.dt()) + " s): nothing was simulated");
       return;
     }
     summaries.push_back(obs.history.summary());
@@ -596,7 +844,9 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     files.push_back(name);
     return true;
   };
-  auto records = e->files->loads().read(0, e->files->loads().size());
+  const std::shared_ptr<RecordLog> loads = e->files->loads_writer();
+  const std::shared_ptr<RecordLog> snaps = e->files->snapshots_writer();
+  auto records = loads->read(0, loads->size());
   if (!records) {
     finish(e, v1::FAILED, records.error().to_string());
     return;
@@ -615,9 +865,9 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   // VTK series from the stored snapshots
   std::filesystem::create_directories(rdir + "/vtk");
   std::vector<std::pair<double, std::vector<std::string>>> steps_pvd;
-  const std::size_t nsnap = e->files->snapshots().size();
+  const std::size_t nsnap = snaps->size();
   for (std::size_t i = 0; i < nsnap; ++i) {
-    auto rec = e->files->snapshots().read(i, 1);
+    auto rec = snaps->read(i, 1);
     if (!rec || rec->empty()) break;
     v1::SnapshotChunk chunk;
     chunk.ParseFromString(rec->front());

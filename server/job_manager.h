@@ -16,6 +16,7 @@
 
 #include "engine/scene/case_settings.h"
 #include "sabodem/v1/service.pb.h"
+#include "server/case_mapping.h"
 #include "server/job_store.h"
 
 namespace sabodem {
@@ -27,6 +28,12 @@ namespace sabodem::server {
 // What a run of this scene would be: elements, time step and its limit, steps, samples, memory,
 // design loads (ValidateCase's estimate and every job's).
 void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::RunEstimate* est);
+// The counts a run implies, in double so that an absurd case shows as a huge (or infinite)
+// number to refuse, never as a wrapped integer.
+struct Derived {
+  double steps = 0, samples = 0, snapshots = 0, stored_bytes = 0;
+};
+Derived derive(const Scene& scene, const CaseSettings& c, int members);
 
 struct ServerLimits {
   std::size_t max_queue = 16;                   // queued jobs; more is RESOURCE_EXHAUSTED
@@ -34,7 +41,22 @@ struct ServerLimits {
   std::int64_t max_steps = 200000000;           // time steps per job (all ensemble members)
   double max_wall_s = 24 * 3600.0;              // per job
   std::uint64_t max_output_bytes = 8ull << 30;  // stored samples and snapshots per job
+  std::int64_t max_snapshots = 10000;           // snapshots per job
+  std::uint64_t max_memory_bytes = 8ull << 30;  // the engine's estimate per job
   int cores = 0;  // cores the jobs share; 0: those this process may run on
+  // retention of finished jobs (0: no limit): the newest keep_jobs, none older than keep_days
+  std::size_t keep_jobs = 0;
+  double keep_days = 0.0;
+};
+
+// What a case becomes before it is accepted: its settings, the job record's estimate and
+// members, and every reason to refuse it.
+struct Plan {
+  CaseSettings settings;
+  v1::Job job;
+  int members = 1;
+  std::vector<Violation> violations;  // INVALID_ARGUMENT
+  std::vector<Error> limits;          // RESOURCE_EXHAUSTED: fine as a case, too big here
 };
 
 // One job as the server holds it: the record, its files, and a condition variable that streams
@@ -48,6 +70,7 @@ struct JobEntry {
   std::atomic<bool> cancel{false};
   CaseSettings settings;
   int ensemble_members = 1;
+  bool unsaved = false;  // job.pb could not be written; retried until it is
 
   v1::Job snapshot() {
     std::lock_guard<std::mutex> lock(mu);
@@ -58,7 +81,8 @@ struct JobEntry {
     return is_final(job.state());
   }
   static bool is_final(v1::JobState s) {
-    return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED;
+    return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED ||
+           s == v1::DAMAGED;
   }
 };
 
@@ -77,7 +101,14 @@ class JobManager {
     v1::Job job;
     bool existing = false;  // the request id was seen before
   };
-  Result<Submitted> submit(const std::string& request_id, const v1::Case& c);
+  // Every check a case must pass, and the estimate of its run (ValidateCase and SubmitCase).
+  Plan plan(const v1::Case& c) const;
+  // Queues a case. Refused: the plan's violations (in *violations) or limits, a full queue, or a
+  // request id already used for a different case (ALREADY_EXISTS naming that job).
+  Result<Submitted> submit(const std::string& request_id, const v1::Case& c,
+                           std::vector<Violation>* violations = nullptr);
+  // Removes a finished job and its files (FAILED_PRECONDITION while queued or running).
+  Result<std::uint64_t> remove(const std::string& id);
   std::shared_ptr<JobEntry> find(const std::string& id);
   std::vector<std::shared_ptr<JobEntry>> list();
   Result<v1::Job> cancel(const std::string& id);
@@ -94,6 +125,9 @@ class JobManager {
   void worker();
   void run(const std::shared_ptr<JobEntry>& e);
   void finish(const std::shared_ptr<JobEntry>& e, v1::JobState state, const std::string& error);
+  void save(JobEntry& e);  // e.mu held
+  void retry_unsaved();
+  void enforce_retention();
 
   JobStore& store_;
   ServerLimits limits_;

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -62,35 +63,85 @@ void RecordLog::close() {
 
 Status RecordLog::open(const std::string& path, bool writable) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ >= 0) ::close(fd_);
   path_ = path;
+  offsets_.clear();
+  damage_.clear();
+  end_ = 0;
   fd_ = ::open(path.c_str(), writable ? (O_RDWR | O_CREAT | O_CLOEXEC) : (O_RDONLY | O_CLOEXEC),
-               0644);
+               0600);
   if (fd_ < 0) {
     if (!writable && errno == ENOENT) return {};  // nothing stored yet: an empty log
     return io_error("cannot open", path);
   }
   struct stat st {};
   if (::fstat(fd_, &st) != 0) return io_error("cannot stat", path);
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    errno = EISDIR;
+    return Error{ErrorCode::kIo, "not a regular file: " + path, ""};
+  }
   const auto file_size = static_cast<std::uint64_t>(st.st_size);
-  offsets_.clear();
-  std::uint64_t off = 0;
   std::string buf;
-  while (off + 8 <= file_size) {
+  std::uint64_t largest = 0;
+  // A whole record at `off`: its length, or -1 with why not.
+  auto record_at = [&](std::uint64_t off, std::uint64_t max_len, const char** why) -> std::int64_t {
     std::uint32_t head[2];
-    if (!read_exact(fd_, head, 8, off)) break;
+    if (off + 8 > file_size || !read_exact(fd_, head, 8, off)) {
+      *why = "a header cut off by the end of the file";
+      return -1;
+    }
     const std::uint64_t len = head[0];
-    if (off + 8 + len > file_size || len > (1u << 30)) break;  // torn or garbage
+    if (len > max_len || off + 8 + len > file_size) {
+      *why = "a length past the end of the file";
+      return -1;
+    }
     buf.resize(len);
-    if (len > 0 && !read_exact(fd_, buf.data(), len, off + 8)) break;
-    if (crc32(buf.data(), len) != head[1]) break;
-    offsets_.push_back(off);
-    off += 8 + len;
+    if (len > 0 && !read_exact(fd_, buf.data(), len, off + 8)) {
+      *why = "a read error";
+      return -1;
+    }
+    if (crc32(buf.data(), len) != head[1]) {
+      *why = "a checksum mismatch";
+      return -1;
+    }
+    return static_cast<std::int64_t>(len);
+  };
+  std::uint64_t off = 0;
+  while (off < file_size) {
+    const char* why = "";
+    const std::int64_t len = record_at(off, 1u << 30, &why);
+    if (len >= 0) {
+      offsets_.push_back(off);
+      largest = std::max<std::uint64_t>(largest, static_cast<std::uint64_t>(len));
+      off += 8 + static_cast<std::uint64_t>(len);
+      continue;
+    }
+    // Look for the next whole record. Candidates are held to the sizes this log writes (twice
+    // the largest seen, at least 4 KiB) and must not be empty, so that scanning garbage or a
+    // zero-filled block stays linear and cannot invent records.
+    const std::uint64_t cap = std::max<std::uint64_t>(4096, 2 * largest);
+    std::uint64_t next = off + 1;
+    for (; next + 8 <= file_size; ++next) {
+      const char* ignored = "";
+      std::uint32_t len_at = 0;
+      if (!read_exact(fd_, &len_at, 4, next) || len_at == 0) continue;
+      if (record_at(next, cap, &ignored) >= 0) break;
+    }
+    if (next + 8 > file_size) next = file_size;
+    const bool tail = next == file_size;
+    if (tail && writable && std::string(why) != "a checksum mismatch") {
+      // torn by a crash mid-write: never acknowledged; the writer goes on from the last whole
+      // record
+      if (::ftruncate(fd_, static_cast<off_t>(off)) != 0) return io_error("cannot truncate", path);
+      end_ = off;
+      return {};
+    }
+    damage_.push_back({off, next - off, offsets_.size(), why});
+    off = next;
   }
   end_ = off;
-  if (writable && end_ < file_size) {
-    // a torn record from a crash mid-write: never acknowledged, drop it
-    if (::ftruncate(fd_, static_cast<off_t>(end_)) != 0) return io_error("cannot truncate", path);
-  }
   return {};
 }
 
@@ -137,19 +188,22 @@ Result<std::vector<std::string>> RecordLog::read(std::size_t from, std::size_t m
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::string> out;
   for (std::size_t i = from; i < offsets_.size() && out.size() < max; ++i) {
+    // the length from the header: a damaged stretch may lie between two records
     const std::uint64_t off = offsets_[i];
-    const std::uint64_t next = i + 1 < offsets_.size() ? offsets_[i + 1] : end_;
-    std::string rec(next - off, '\0');
-    if (!read_exact(fd_, rec.data(), rec.size(), off))
+    std::uint32_t len = 0;
+    std::string rec;
+    if (!read_exact(fd_, &len, 4, off)) return Error{ErrorCode::kIo, "cannot read " + path_, ""};
+    rec.resize(len);
+    if (len > 0 && !read_exact(fd_, rec.data(), len, off + 8))
       return Error{ErrorCode::kIo, "cannot read " + path_, ""};
-    out.push_back(rec.substr(8));
+    out.push_back(std::move(rec));
   }
   return out;
 }
 
 Status write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) return io_error("cannot create", tmp);
   std::size_t done = 0;
   while (done < content.size()) {

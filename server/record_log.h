@@ -1,6 +1,8 @@
 // An append-only file of framed records: [u32 length][u32 crc32][payload]. A crash mid-write
-// leaves at most one torn record at the end; opening the log again finds the last whole record
-// and truncates after it, so what was written before is never lost or misread.
+// leaves at most one torn record at the end; the writer that opens the log again to go on
+// appending drops it (it was never acknowledged). Damage anywhere else (a flipped bit, a
+// clobbered block) is skipped, never truncated: the reader finds the next whole record after it,
+// reads on, and reports what it skipped, so one bad record costs that record only.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +16,13 @@ namespace sabodem::server {
 
 std::uint32_t crc32(const void* data, std::size_t n);
 
+// A stretch of a log that holds no readable record.
+struct LogDamage {
+  std::uint64_t offset = 0, bytes = 0;
+  std::size_t first_record = 0;  // the index the first lost record would have had
+  std::string detail;            // "checksum mismatch", "length past the end"
+};
+
 class RecordLog {
  public:
   RecordLog() = default;
@@ -21,8 +30,10 @@ class RecordLog {
   RecordLog(const RecordLog&) = delete;
   RecordLog& operator=(const RecordLog&) = delete;
 
-  // Opens (creating if needed) and indexes the log; truncates a torn tail when writable.
+  // Opens (creating if needed) and indexes the log. Writable: a torn last record is cut off.
+  // Read-only: the file is never changed; a missing file is an empty log.
   Status open(const std::string& path, bool writable);
+  const std::vector<LogDamage>& damage() const { return damage_; }
   Status append(const std::string& payload);  // write(2) now; durable on the next sync()
   Status sync();                              // fdatasync
   void close();
@@ -38,6 +49,7 @@ class RecordLog {
   std::string path_;
   std::vector<std::uint64_t> offsets_;  // start of each record
   std::uint64_t end_ = 0;
+  std::vector<LogDamage> damage_;
 };
 
 // Atomically replaces `path` with `content` (write tmp, fsync, rename, fsync the directory).

@@ -37,6 +37,21 @@ int main(int argc, char** argv) {
   app.add_option("--max-wall-hours", max_wall_h, "wall time per job")->capture_default_str();
   app.add_option("--max-output-bytes", c.limits.max_output_bytes, "stored bytes per job")
       ->capture_default_str();
+  app.add_option("--max-snapshots", c.limits.max_snapshots, "snapshots per job")
+      ->capture_default_str();
+  app.add_option("--max-memory-bytes", c.limits.max_memory_bytes, "engine memory per job")
+      ->capture_default_str();
+  app.add_option("--max-streams", c.max_streams, "open streams in all (beyond: RESOURCE_EXHAUSTED)")
+      ->capture_default_str();
+  app.add_option("--max-streams-per-client", c.max_streams_per_client,
+                 "open streams per client address")
+      ->capture_default_str();
+  app.add_option("--keep-jobs", c.limits.keep_jobs,
+                 "finished jobs kept, oldest removed first (0: all)")
+      ->capture_default_str();
+  app.add_option("--keep-days", c.limits.keep_days,
+                 "finished jobs older than this are removed (0: never)")
+      ->capture_default_str();
   app.add_option("--tls-cert", c.tls_cert_file, "PEM certificate (with --tls-key)");
   app.add_option("--tls-key", c.tls_key_file, "PEM private key");
   app.add_option("--token-file", c.token_file, "file holding the bearer token clients must send");

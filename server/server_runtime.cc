@@ -1,9 +1,13 @@
 #include "server/server_runtime.h"
 
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include <sys/stat.h>
+
+#include <cmath>
+
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -39,6 +43,14 @@ Status check_listen(const ServerConfig& c) {
                               "--insecure (inside a cluster behind a mesh)");
   if (c.workers < 1 || c.workers > 64)
     return Error::invalid("--workers", "must be in [1, 64], got " + std::to_string(c.workers));
+  if (c.max_streams < 1 || c.max_streams > 10000)
+    return Error::invalid("--max-streams",
+                          "must be in [1, 10000], got " + std::to_string(c.max_streams));
+  if (c.max_streams_per_client < 1 || c.max_streams_per_client > c.max_streams)
+    return Error::invalid("--max-streams-per-client", "must be in [1, --max-streams], got " +
+                                                          std::to_string(c.max_streams_per_client));
+  if (c.limits.keep_days < 0 || !std::isfinite(c.limits.keep_days))
+    return Error::invalid("--keep-days", "must be >= 0 (0: keep forever)");
   if (c.limits.cores < 0 || c.limits.cores > 4096)
     return Error::invalid("--cores", "must be 0 (all this process may use) or in [1, 4096], got " +
                                          std::to_string(c.limits.cores));
@@ -49,6 +61,15 @@ Status ServerRuntime::start(const ServerConfig& c) {
   if (Status s = check_listen(c); !s) return s;
   ServiceOptions so;
   if (!c.token_file.empty()) {
+    struct stat st {};
+    if (::stat(c.token_file.c_str(), &st) != 0)
+      return Error::invalid("--token-file", "cannot read " + c.token_file);
+    if ((st.st_mode & 0077) != 0) {
+      char mode[8];
+      std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
+      return Error::invalid("--token-file", c.token_file + " may be read by others (mode " + mode +
+                                                "): chmod 600 it");
+    }
     auto t = read_file(c.token_file);
     if (!t) return Error::invalid("--token-file", t.error().message);
     so.bearer_token = trim(*t);
@@ -57,10 +78,14 @@ Status ServerRuntime::start(const ServerConfig& c) {
   store_ = std::make_unique<JobStore>(c.data_dir);
   jobs_ = std::make_unique<JobManager>(*store_, c.limits, c.workers);
   if (Status s = jobs_->start(); !s) return s;
+  so.max_streams = c.max_streams;
+  so.max_streams_per_client = c.max_streams_per_client;
   service_ = std::make_unique<SimulationService>(*jobs_, so);
 
+  // Health stays open (probes carry no token). Reflection is not served: gRPC's reflection
+  // service cannot sit behind the token (it registers itself when linked, outside the service's
+  // checks), and it would describe the API to anyone; the files in proto/ are its description.
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder b;
   if (!c.listen.empty()) {
     std::shared_ptr<grpc::ServerCredentials> creds = grpc::InsecureServerCredentials();
@@ -77,9 +102,12 @@ Status ServerRuntime::start(const ServerConfig& c) {
   }
   b.RegisterService(service_.get());
   // a hostile client cannot make the server buffer huge messages
-  b.SetMaxReceiveMessageSize(16 << 20);
+  // (a case is at most 1 MiB of JSON; nothing a client sends comes near 4 MiB)
+  b.SetMaxReceiveMessageSize(4 << 20);
+  // Every open stream holds a thread: the pool has room for the whole stream budget and as many
+  // threads again for unary calls, so a server full of streams still answers GetJob.
   grpc::ResourceQuota quota("sabodem");
-  quota.SetMaxThreads(256);
+  quota.SetMaxThreads(2 * so.max_streams + 64);
   b.SetResourceQuota(quota);
   server_ = b.BuildAndStart();
   if (!server_) return Error{ErrorCode::kIo, "cannot listen on " + c.listen, "--listen"};

@@ -23,6 +23,8 @@ struct ServerConfig {
   std::string tls_cert_file, tls_key_file;  // both: TLS
   std::string token_file;                   // a bearer token clients must send
   bool insecure = false;                    // allow a non-loopback address without TLS and token
+  int max_streams = 128;                    // open streams in all
+  int max_streams_per_client = 32;          // open streams per client address
 };
 
 // Checks the listening rules: without TLS and a token, only loopback unless insecure.

@@ -21,7 +21,61 @@ bool valid_id(const std::string& id) {
   return true;
 }
 
+// Compares without an early exit, so the time taken says nothing about how much of a guess
+// was right.
+bool equal_constant_time(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  const std::size_t n = std::max(a.size(), b.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= x ^ y;
+  }
+  return diff == 0;
+}
+
+// "ipv4:127.0.0.1:5678" -> "ipv4:127.0.0.1": a client is its address, not its connection
+std::string client_of(const grpc::ServerContext* ctx) {
+  const std::string peer = ctx->peer();
+  const std::size_t colon = peer.rfind(':');
+  const std::size_t first = peer.find(':');
+  return colon != std::string::npos && colon != first ? peer.substr(0, colon) : peer;
+}
+
 }  // namespace
+
+class SimulationService::StreamSlot {
+ public:
+  StreamSlot(SimulationService& s, std::string client) : s_(s), client_(std::move(client)) {}
+  ~StreamSlot() {
+    std::lock_guard<std::mutex> lock(s_.streams_mu_);
+    --s_.streams_;
+    if (--s_.streams_by_client_[client_] == 0) s_.streams_by_client_.erase(client_);
+  }
+
+ private:
+  SimulationService& s_;
+  std::string client_;
+};
+
+grpc::Status SimulationService::take_stream(grpc::ServerContext* ctx,
+                                            std::unique_ptr<StreamSlot>* slot) {
+  const std::string client = client_of(ctx);
+  std::lock_guard<std::mutex> lock(streams_mu_);
+  if (streams_ >= options_.max_streams)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "this server has " + std::to_string(streams_) + " streams open, its limit (" +
+                std::to_string(options_.max_streams) + "); retry later"};
+  int& mine = streams_by_client_[client];
+  if (mine >= options_.max_streams_per_client)
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            client + " has " + std::to_string(mine) + " streams open, the limit per client (" +
+                std::to_string(options_.max_streams_per_client) + "); close some first"};
+  ++mine;
+  ++streams_;
+  *slot = std::make_unique<StreamSlot>(*this, client);
+  return grpc::Status::OK;
+}
 
 SimulationService::SimulationService(JobManager& jobs, ServiceOptions options)
     : jobs_(jobs), options_(std::move(options)) {}
@@ -31,7 +85,8 @@ grpc::Status SimulationService::authorize(grpc::ServerContext* ctx) const {
   const auto& md = ctx->client_metadata();
   auto it = md.find("authorization");
   const std::string want = "Bearer " + options_.bearer_token;
-  if (it == md.end() || std::string(it->second.data(), it->second.size()) != want)
+  if (it == md.end() ||
+      !equal_constant_time(std::string(it->second.data(), it->second.size()), want))
     return {grpc::StatusCode::UNAUTHENTICATED,
             "missing or wrong bearer token (send 'authorization: Bearer <token>')"};
   return grpc::Status::OK;
@@ -59,27 +114,11 @@ grpc::Status SimulationService::ValidateCase(grpc::ServerContext* ctx,
     v->set_description(c.error().message);
     return grpc::Status::OK;  // a dry run reports problems; it does not fail
   }
-  CaseSettings settings;
-  std::vector<Violation> violations = validate(*c, &settings);
-  if (violations.empty()) {
-    settings.max_elements = jobs_.limits().max_elements;
-    for (const Error& e : validate_case(settings)) violations.push_back({e.field, e.message});
-  }
-  if (violations.empty()) {
-    jobs_.apply_core_budget(settings);
-    auto scene = build_case(settings);  // the time step and its margin need the built scene
-    if (!scene) {
-      violations.push_back({scene.error().field, scene.error().message});
-    } else {
-      v1::RunEstimate* est = resp->mutable_estimate();
-      fill_estimate(*scene, settings, c->ensemble().has_members() ? c->ensemble().members() : 1,
-                    est);
-      if (est->steps() > jobs_.limits().max_steps)
-        violations.push_back({"output.end_time_s", "needs " + std::to_string(est->steps()) +
-                                                       " steps; this server runs at most " +
-                                                       std::to_string(jobs_.limits().max_steps)});
-    }
-  }
+  Plan p = jobs_.plan(*c);
+  std::vector<Violation> violations = p.violations;
+  for (const Error& e : p.limits) violations.push_back({e.field, e.message});
+  if (violations.empty()) *resp->mutable_estimate() = p.job.estimate();
+  const CaseSettings& settings = p.settings;
   for (const Violation& x : violations) {
     v1::FieldViolation* v = resp->add_violations();
     v->set_field(x.field);
@@ -98,8 +137,9 @@ grpc::Status SimulationService::SubmitCase(grpc::ServerContext* ctx,
     return {grpc::StatusCode::INVALID_ARGUMENT, "request_id: at most 200 characters"};
   auto c = case_from_spec(req->spec());
   if (!c) return to_grpc_status(c.error());
-  auto sub = jobs_.submit(req->request_id(), *c);
-  if (!sub) return to_grpc_status(sub.error());
+  std::vector<Violation> violations;
+  auto sub = jobs_.submit(req->request_id(), *c, &violations);
+  if (!sub) return violations.empty() ? to_grpc_status(sub.error()) : invalid_argument(violations);
   *resp = sub->job;
   return grpc::Status::OK;
 }
@@ -133,6 +173,7 @@ grpc::Status SimulationService::ListJobs(grpc::ServerContext* ctx, const v1::Lis
   for (std::size_t i = start; i < all.size() && resp->jobs_size() < size; ++i) {
     v1::Job j = all[i]->snapshot();
     j.clear_members();  // listing stays small; GetJob has the details
+    j.clear_submitted_case();
     *resp->add_jobs() = std::move(j);
   }
   if (start + static_cast<std::size_t>(resp->jobs_size()) < all.size())
@@ -151,9 +192,23 @@ grpc::Status SimulationService::CancelJob(grpc::ServerContext* ctx, const v1::Ca
   return grpc::Status::OK;
 }
 
+grpc::Status SimulationService::DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,
+                                          v1::DeleteJobResponse* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  grpc::Status st;
+  if (!job_or(req->id(), &st)) return st;
+  auto freed = jobs_.remove(req->id());
+  if (!freed) return to_grpc_status(freed.error());
+  resp->set_id(req->id());
+  resp->set_freed_bytes(static_cast<std::int64_t>(*freed));
+  return grpc::Status::OK;
+}
+
 grpc::Status SimulationService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
                                          grpc::ServerWriter<v1::JobEvent>* writer) {
   if (auto st = authorize(ctx); !st.ok()) return st;
+  std::unique_ptr<StreamSlot> slot;
+  if (auto st = take_stream(ctx, &slot); !st.ok()) return st;
   grpc::Status st;
   auto e = job_or(req->id(), &st);
   if (!e) return st;
@@ -188,6 +243,8 @@ grpc::Status SimulationService::StreamLoads(grpc::ServerContext* ctx,
                                             const v1::StreamLoadsRequest* req,
                                             grpc::ServerWriter<v1::LoadBatch>* writer) {
   if (auto st = authorize(ctx); !st.ok()) return st;
+  std::unique_ptr<StreamSlot> slot;
+  if (auto st = take_stream(ctx, &slot); !st.ok()) return st;
   grpc::Status st;
   auto e = job_or(req->id(), &st);
   if (!e) return st;
@@ -198,11 +255,17 @@ grpc::Status SimulationService::StreamLoads(grpc::ServerContext* ctx,
   const std::size_t batch =
       req->max_batch() == 0 ? 200 : static_cast<std::size_t>(req->max_batch());
   std::size_t next = static_cast<std::size_t>(req->from_seq());
+  // The writer's log while the job runs, else a view of its own (a finished job holds no fd).
+  auto opened = e->files->loads();
+  if (!opened) return to_grpc_status(opened.error());
+  std::shared_ptr<RecordLog> held = *opened;
   // Memory per stream is one batch: samples are read from the store as the reader takes them.
   for (;;) {
     if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
     const bool final = e->finished();  // read before the log: nothing lands after a final state
-    RecordLog& log = e->files->loads();
+    // a view opened while the job was queued sees nothing the writer adds: follow the writer
+    if (auto w = e->files->loads_writer(); w && w != held) held = w;
+    RecordLog& log = *held;
     auto recs = log.read(next, batch);
     if (!recs) return to_grpc_status(recs.error());
     if (!recs->empty()) {
@@ -236,6 +299,8 @@ grpc::Status SimulationService::StreamSnapshots(grpc::ServerContext* ctx,
                                                 const v1::StreamSnapshotsRequest* req,
                                                 grpc::ServerWriter<v1::SnapshotChunk>* writer) {
   if (auto st = authorize(ctx); !st.ok()) return st;
+  std::unique_ptr<StreamSlot> slot;
+  if (auto st = take_stream(ctx, &slot); !st.ok()) return st;
   grpc::Status st;
   auto e = job_or(req->id(), &st);
   if (!e) return st;
@@ -243,10 +308,18 @@ grpc::Status SimulationService::StreamSnapshots(grpc::ServerContext* ctx,
     return {grpc::StatusCode::INVALID_ARGUMENT, "from_index and every_nth: must be >= 0"};
   const std::size_t every = req->every_nth() == 0 ? 1 : static_cast<std::size_t>(req->every_nth());
   std::size_t next = static_cast<std::size_t>(req->from_index());
+  std::shared_ptr<RecordLog> held;
   for (;;) {
     if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
     const bool final = e->finished();
-    RecordLog& log = e->files->snapshots();
+    if (auto w = e->files->snapshots_writer(); w && w != held) {
+      held = w;
+    } else if (!held) {
+      auto opened = e->files->snapshots();
+      if (!opened) return to_grpc_status(opened.error());
+      held = *opened;
+    }
+    RecordLog& log = *held;
     const std::size_t stored = log.size();
     if (next < stored) {
       // a slow reader skips ahead to the newest snapshot on the decimation grid (snapshots may
@@ -300,6 +373,8 @@ grpc::Status SimulationService::DownloadResult(grpc::ServerContext* ctx,
                                                const v1::DownloadResultRequest* req,
                                                grpc::ServerWriter<v1::FileChunk>* writer) {
   if (auto st = authorize(ctx); !st.ok()) return st;
+  std::unique_ptr<StreamSlot> slot;
+  if (auto st = take_stream(ctx, &slot); !st.ok()) return st;
   grpc::Status st;
   auto e = job_or(req->id(), &st);
   if (!e) return st;

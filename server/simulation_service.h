@@ -4,6 +4,9 @@
 // notifies, it never waits for a stream.
 #pragma once
 
+#include <map>
+#include <mutex>
+
 #include <atomic>
 #include <string>
 
@@ -16,6 +19,11 @@ struct ServiceOptions {
   std::string bearer_token;                         // empty: no authentication
   std::size_t max_snapshot_chunk_bytes = 1u << 20;  // well under the 4 MiB message limit
   int max_load_batch = 1000;
+  // Open streams (WatchJob, StreamLoads, StreamSnapshots, DownloadResult) in all and per client
+  // address. Each holds a thread of the server's pool while open; the pool is sized above the
+  // budget so that unary calls are always served.
+  int max_streams = 128;
+  int max_streams_per_client = 32;
 };
 
 class SimulationService final : public v1::Simulation::Service {
@@ -31,6 +39,8 @@ class SimulationService final : public v1::Simulation::Service {
   grpc::Status ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
                         v1::ListJobsResponse*) override;
   grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest*, v1::Job*) override;
+  grpc::Status DeleteJob(grpc::ServerContext*, const v1::DeleteJobRequest*,
+                         v1::DeleteJobResponse*) override;
   grpc::Status WatchJob(grpc::ServerContext*, const v1::WatchJobRequest*,
                         grpc::ServerWriter<v1::JobEvent>*) override;
   grpc::Status StreamLoads(grpc::ServerContext*, const v1::StreamLoadsRequest*,
@@ -43,6 +53,13 @@ class SimulationService final : public v1::Simulation::Service {
  private:
   grpc::Status authorize(grpc::ServerContext* ctx) const;
   std::shared_ptr<JobEntry> job_or(const std::string& id, grpc::Status* st);
+  class StreamSlot;
+  friend class StreamSlot;
+  // A stream's place in the budget, or RESOURCE_EXHAUSTED.
+  grpc::Status take_stream(grpc::ServerContext* ctx, std::unique_ptr<StreamSlot>* slot);
+  std::mutex streams_mu_;
+  int streams_ = 0;
+  std::map<std::string, int> streams_by_client_;
 
   JobManager& jobs_;
   ServiceOptions options_;

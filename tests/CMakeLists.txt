@@ -61,6 +61,12 @@ if(SABODEM_BUILD_SERVER)
   target_compile_definitions(service_tests PRIVATE
     SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
   add_dependencies(service_tests sabodem-server)
+  sabodem_test(reliability_tests service
+    SOURCES service/reliability_test.cc
+    LIBS sabodem_proto gRPC::grpc++)
+  target_compile_definitions(reliability_tests PRIVATE
+    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
+  add_dependencies(reliability_tests sabodem-server)
 endif()
 
 # Python tests run with Debian's interpreter (its python3-grpcio and python3-vtk9), whatever
@@ -106,4 +112,8 @@ if(SABODEM_BUILD_SERVER)
   target_compile_definitions(flume_validation PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME validation.paper_flume_case COMMAND flume_validation)
   set_tests_properties(validation.paper_flume_case PROPERTIES LABELS validation TIMEOUT 3600)
+endif()
+
+if(SABODEM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -98,6 +98,7 @@ class Cli(unittest.TestCase):
             cli("cancel", running, server=srv.address)
         token = os.path.join(self.tmp, "token")
         open(token, "w").write("s3cret\n")
+        os.chmod(token, 0o600)
         with lib.Server(extra=["--token-file", token]) as srv:
             self.assertEqual(cli("list", server=srv.address)[0], 10)               # unauthenticated
             self.assertEqual(cli("--token-file", token, "list", server=srv.address)[0], 0)
@@ -210,6 +211,14 @@ class Cli(unittest.TestCase):
                        check=True, capture_output=True)
         token = os.path.join(self.tmp, "token")
         open(token, "w").write("t0ken\n")
+        os.chmod(token, 0o644)
+        # a token others can read is no secret: the server refuses it and says what to do
+        p = subprocess.run([lib.SERVER, "--listen", f"127.0.0.1:{lib.free_port()}", "--data-dir",
+                            self.tmp, "--token-file", token], capture_output=True, text=True,
+                           timeout=30)
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("chmod 600", p.stderr)
+        os.chmod(token, 0o600)
         port = lib.free_port()
         # not loopback, no TLS, no token: the server refuses to start and says what to do
         p = subprocess.run([lib.SERVER, "--listen", f"0.0.0.0:{port}", "--data-dir", self.tmp],

@@ -94,6 +94,7 @@ class ServerProcess {
     pid_ = -1;
   }
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
 
  private:
   std::string binary_, data_dir_;

@@ -47,7 +47,7 @@ TEST(RecordLog, TornTailIsDroppedAndEverythingBeforeSurvives) {
   EXPECT_EQ(again.size(), 101u);
 }
 
-TEST(RecordLog, CorruptRecordEndsTheReadableLog) {
+TEST(RecordLog, ADamagedRecordIsSkippedReportedAndNeverTruncated) {
   const std::string dir = temp_dir("log");
   const std::string path = dir + "/b.log";
   {
@@ -55,14 +55,45 @@ TEST(RecordLog, CorruptRecordEndsTheReadableLog) {
     ASSERT_TRUE(log.open(path, true).ok());
     for (int i = 0; i < 10; ++i) ASSERT_TRUE(log.append(std::string(50, 'a' + i)).ok());
   }
+  const auto size_before = std::filesystem::file_size(path);
   {  // flip a payload byte of record 5 (each record: 8 header + 50 payload bytes)
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(5 * 58 + 8 + 10);
     f.put('#');
   }
+  for (bool writable : {false, true}) {
+    RecordLog log;
+    ASSERT_TRUE(log.open(path, writable).ok());
+    // never a record that fails its checksum, and every other one still there, in order
+    ASSERT_EQ(log.size(), 9u);
+    auto recs = log.read(0, 100);
+    ASSERT_TRUE(recs.ok());
+    for (int i = 0, k = 0; i < 10; ++i)
+      if (i != 5) {
+        EXPECT_EQ((*recs)[k++], std::string(50, 'a' + i));
+      }
+    ASSERT_EQ(log.damage().size(), 1u);
+    EXPECT_EQ(log.damage()[0].offset, 5u * 58u);
+    EXPECT_EQ(log.damage()[0].bytes, 58u);
+    EXPECT_EQ(log.damage()[0].first_record, 5u);
+    EXPECT_EQ(std::filesystem::file_size(path), size_before);  // not truncated, not by a writer
+  }
+}
+
+TEST(RecordLog, GarbageAndZeroFilledBlocksInventNoRecords) {
+  const std::string dir = temp_dir("log");
+  const std::string path = dir + "/g.log";
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << std::string(4096, '\0');
+    for (int i = 0; i < 4096; ++i) f.put(static_cast<char>((i * 7919) & 0xFF));
+  }
   RecordLog log;
   ASSERT_TRUE(log.open(path, false).ok());
-  EXPECT_EQ(log.size(), 5u);  // never a record that fails its checksum
+  // zero-length records are legal, so a zero block reads as such; but nothing past it does
+  EXPECT_LE(log.size(), 4096u / 8u);
+  EXPECT_FALSE(log.damage().empty());
+  EXPECT_EQ(std::filesystem::file_size(path), 8192u);
 }
 
 TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {

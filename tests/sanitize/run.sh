@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Builds the project with AddressSanitizer + UndefinedBehaviorSanitizer under Clang, with the
+# libFuzzer targets, in a tree of its own, and runs the unit, verification, service and fuzz
+# tests there (each fuzzer for a 60 s smoke). A sanitizer report fails the test it happens in.
+#
+#   bash tests/sanitize/run.sh [TREE]     (default TREE: build-sanitize, beside this checkout)
+#
+# Environment: SABODEM_JOBS (build jobs, default 2). Run as root on a fresh Debian 12 machine:
+# it installs what is missing first.
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/../.." && pwd)
+tree=$(realpath -m "${1:-$root/build-sanitize}")
+jobs=${SABODEM_JOBS:-2}
+
+# clang-14: the compiler; libclang-rt-14-dev: its ASan, UBSan and libFuzzer runtimes;
+# llvm-14: llvm-symbolizer, without which reports have addresses instead of file:line.
+packages=(clang-14 libclang-rt-14-dev llvm-14)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "run.sh: missing ${missing[*]}; run as root to install them" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
+fi
+bash "$root/deploy/install-deps.sh"
+
+export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14
+# abort_on_error: a report ends the process with SIGABRT, which no test harness mistakes for a
+# pass. Set for the build too: gtest_discover_tests runs each test binary once while building.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+start=$SECONDS
+CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$tree" \
+  -DSABODEM_SANITIZE=ON -DSABODEM_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake --build "$tree" -j"$jobs"
+built=$SECONDS
+echo "run.sh: configured and built in $((built - start)) s"
+
+# Anchored: -L is a regular expression, and a bare "verification" also selects
+# verification-long (minutes natively, far longer under the sanitizers).
+ctest --test-dir "$tree" --output-on-failure -L '^(unit|verification|service|fuzz)$'
+echo "run.sh: tests ran in $((SECONDS - built)) s"

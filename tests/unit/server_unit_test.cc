@@ -6,12 +6,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <google/protobuf/util/message_differencer.h>
 
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/field_ranges.h"
 #include "server/record_log.h"
 #include "tests/support/server_process.h"
 
@@ -176,3 +178,68 @@ TEST(CaseMapping, ErrorsConvertToGrpcStatusOnce) {
 
 }  // namespace
 }  // namespace sabodem::testing
+
+namespace sabodem {
+namespace {
+
+// Every numeric field of sabodem.v1.Case, at any depth, has a range: a field added to the proto
+// without one fails here, not in a user's run.
+void every_number_has_a_range(const google::protobuf::Descriptor* d, std::set<std::string>* seen) {
+  if (!seen->insert(d->full_name()).second) return;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const google::protobuf::FieldDescriptor* f = d->field(i);
+    using FD = google::protobuf::FieldDescriptor;
+    switch (f->cpp_type()) {
+      case FD::CPPTYPE_MESSAGE:
+        every_number_has_a_range(f->message_type(), seen);
+        break;
+      case FD::CPPTYPE_DOUBLE:
+      case FD::CPPTYPE_FLOAT:
+      case FD::CPPTYPE_INT32:
+      case FD::CPPTYPE_INT64:
+      case FD::CPPTYPE_UINT32:
+      case FD::CPPTYPE_UINT64:
+        EXPECT_NE(server::find_range(f->full_name()), nullptr) << f->full_name() << " has no range";
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+TEST(FieldRanges, EveryNumericFieldOfACaseHasOne) {
+  std::set<std::string> seen;
+  every_number_has_a_range(v1::Case::descriptor(), &seen);
+  EXPECT_GE(seen.size(), 10u);
+  // and no range names a field that does not exist
+  const auto* pool = google::protobuf::DescriptorPool::generated_pool();
+  for (const server::FieldRange& r : server::field_ranges())
+    EXPECT_NE(pool->FindFieldByName(r.field), nullptr) << r.field;
+}
+
+TEST(FieldRanges, EveryShippedCaseIsInsideThem) {
+  for (const char* name : {"flume-1-40.json", "flume-1-40-ensemble.json", "demo-dam.json"}) {
+    auto text = server::read_file(std::string(SABODEM_SOURCE_DIR) + "/cases/" + name);
+    ASSERT_TRUE(text.ok()) << name;
+    auto c = server::parse_case_json(*text);
+    ASSERT_TRUE(c.ok()) << name << ": " << c.error().to_string();
+    std::vector<server::Violation> v;
+    server::check_fields(*c, &v);
+    EXPECT_TRUE(v.empty()) << name << ": "
+                           << (v.empty() ? "" : v[0].field + " " + v[0].description);
+  }
+}
+
+TEST(FieldRanges, Utf8IsCheckedToTheByte) {
+  EXPECT_EQ(server::first_invalid_utf8("plain ascii"), std::string::npos);
+  EXPECT_EQ(server::first_invalid_utf8("d\xc3\xa9j\xc3\xa0 \xe2\x82\xac \xf0\x9f\x98\x80"),
+            std::string::npos);
+  EXPECT_EQ(server::first_invalid_utf8("ab\xff"), 2u);
+  EXPECT_EQ(server::first_invalid_utf8("ab\xc0\xaf"), 2u);         // overlong '/'
+  EXPECT_EQ(server::first_invalid_utf8("a\xed\xa0\x80"), 1u);      // a surrogate
+  EXPECT_EQ(server::first_invalid_utf8("a\xe2\x82"), 1u);          // cut short
+  EXPECT_EQ(server::first_invalid_utf8("a\xf4\x90\x80\x80"), 1u);  // past U+10FFFF
+}
+
+}  // namespace
+}  // namespace sabodem

@@ -67,6 +67,13 @@ if(SABODEM_BUILD_SERVER)
   target_compile_definitions(reliability_tests PRIVATE
     SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
   add_dependencies(reliability_tests sabodem-server)
+  # label soak: 50 kill -9 and restarts, ~3 min; in the default run
+  sabodem_test(soak_tests soak
+    SOURCES service/soak_test.cc
+    LIBS sabodem_proto gRPC::grpc++)
+  target_compile_definitions(soak_tests PRIVATE
+    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
+  add_dependencies(soak_tests sabodem-server)
 endif()
 
 # Python tests run with Debian's interpreter (its python3-grpcio and python3-vtk9), whatever

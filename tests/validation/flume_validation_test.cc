@@ -2,12 +2,12 @@
 // (Fig. 16, Section 4.4): load above 20 N within 1 s of the front's arrival, a plateau of about
 // 45 N (+-15 %), and about 1.3 times the design load of Eq. 24.
 //
-// One run is one realisation of a granular jam: the plateau of seeds 1, 2, 3 spans 40-57 N
+// One run is one realisation of a granular jam: the plateau of seeds 1-5 spans 27-54 N
 // (docs/validation.md). So the test runs the ensemble of
 // cases/flume-1-40-ensemble.json (its member count, seeds seed .. seed + N - 1), the members side
 // by side on one thread each, and judges the ensemble mean (SABODEM_VALIDATION_MEMBERS and
-// SABODEM_VALIDATION_JOBS choose how many members and how many at once). Label `validation`: about
-// 14-18 minutes on 2 cores, so the default test run leaves it out:
+// SABODEM_VALIDATION_JOBS choose how many members and how many at once). Label `validation`: five
+// members, about 3.5 minutes on 2 cores, so the default test run leaves it out:
 //   ctest --test-dir build -L validation --output-on-failure
 #include <gtest/gtest.h>
 

@@ -15,12 +15,23 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SABODEM_BUILD_SERVER "Build proto, server and client (needs gRPC/Protobuf)" ON)
 option(SABODEM_BUILD_TESTS "Build the test suite and benchmarks" ON)
 option(SABODEM_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(SABODEM_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Declared here, not in tests/fuzz/, so that it is listed (cmake -L) before it is switched on.
+option(SABODEM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs Clang)" OFF)
 
 # Warnings are kept at zero with -Wall -Wextra on our own targets only (generated protobuf code is
 # compiled without them, it is not ours to fix).
 set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
 if(SABODEM_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(SABODEM_SANITIZE)
+  # Every target, ours and the generated protobuf code, so that a bad access is caught wherever
+  # it happens; UB stops the run (no-recover) so that a test cannot pass over a report.
+  set(SABODEM_SANITIZE_FLAGS
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${SABODEM_SANITIZE_FLAGS})
+  add_link_options(${SABODEM_SANITIZE_FLAGS})
 endif()
 
 find_package(Threads REQUIRED)

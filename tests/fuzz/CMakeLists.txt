@@ -19,17 +19,59 @@ if(NOT SABODEM_SANITIZE)
                   "not memory errors or undefined behaviour")
 endif()
 
-# Coverage feedback needs the code under test instrumented, not only the fuzz target. The same
-# library objects are linked into the project's other executables; linking with
-# fuzzer-no-link gives those the (empty) coverage callbacks, so they build and run as before.
-foreach(lib sabodem_engine sabodem_proto sabodem_server_lib)
-  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
-  target_link_options(${lib} INTERFACE -fsanitize=fuzzer-no-link)
-endforeach()
+# Coverage feedback needs the code under test instrumented, not only the fuzz target. The
+# fuzzers get copies of the libraries of their own, built with coverage, so that every other
+# executable in the tree (the tests) is built exactly as without SABODEM_FUZZ: libFuzzer's
+# comparison tracing alone makes numeric code 3x slower again on top of ASan (a 576-dof eigen
+# solve, as ConnectSprings::highest_mode does for a small dam: 1.0 s with ASan+UBSan, 3.4 s with
+# -fsanitize=fuzzer-no-link as well, 1.2 s with edge counters only). The copies take their
+# sources, flags and dependencies from the libraries themselves, so they follow any change made
+# there. The generated protobuf code is shared uninstrumented: nothing in it is ours to cover.
+#   sabodem_fuzz_copy(LIB COPY [RELINK from=to...] COVERAGE flags...)
+function(sabodem_fuzz_copy lib copy)
+  cmake_parse_arguments(C "" "" "RELINK;COVERAGE" ${ARGN})
+  get_target_property(srcs ${lib} SOURCES)
+  get_target_property(dir ${lib} SOURCE_DIR)
+  set(abs)
+  foreach(s IN LISTS srcs)
+    if(IS_ABSOLUTE "${s}" OR s MATCHES "^\\$<")
+      list(APPEND abs "${s}")
+    else()
+      list(APPEND abs "${dir}/${s}")
+    endif()
+  endforeach()
+  add_library(${copy} STATIC ${abs})
+  # replaces what the copy was given from this directory: the library's own list already holds
+  # the directory-wide options (the sanitizers) once
+  foreach(p INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES)
+    get_target_property(v ${lib} ${p})
+    if(v)
+      set_property(TARGET ${copy} PROPERTY ${p} "${v}")
+    endif()
+  endforeach()
+  get_target_property(links ${lib} LINK_LIBRARIES)
+  foreach(pair IN LISTS C_RELINK)  # "from=to": link the other copy instead of the original
+    string(REPLACE "=" ";" pair "${pair}")
+    list(GET pair 0 from)
+    list(GET pair 1 to)
+    list(TRANSFORM links REPLACE "^${from}$" "${to}")
+  endforeach()
+  target_link_libraries(${copy} PUBLIC ${links})
+  target_include_directories(${copy} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_options(${copy} PRIVATE ${C_COVERAGE})
+endfunction()
+
+# The engine without comparison tracing: its compares are of doubles, which libFuzzer does not
+# trace anyway, and tracing its integer loop bounds is what costs (above).
+sabodem_fuzz_copy(sabodem_engine sabodem_engine_fuzz
+  COVERAGE -fsanitize-coverage=inline-8bit-counters,pc-table)
+sabodem_fuzz_copy(sabodem_server_lib sabodem_server_lib_fuzz
+  RELINK sabodem_engine=sabodem_engine_fuzz
+  COVERAGE -fsanitize=fuzzer-no-link)
 
 function(sabodem_fuzzer name)
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE sabodem_server_lib)
+  target_link_libraries(${name} PRIVATE sabodem_server_lib_fuzz)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${SABODEM_WARNINGS} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
@@ -90,9 +132,13 @@ set_tests_properties(fuzz.seed_corpus PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz
 # laid out. -timeout: an input that takes 20 s (a hang) is a finding too; the default is 20 min.
 set(SABODEM_FUZZ_SECONDS 60 CACHE STRING "Length of each fuzz smoke test, seconds")
 foreach(f case_json record_log)
-  set(extra)
+  # -max_len: libFuzzer's default is the larger of 4 KiB and the largest seed, which for the logs
+  # is the 50-record seed itself (7.6 KiB); room past it lets a damaged stretch sit between
+  # whole records on both sides.
   if(f STREQUAL "case_json")
     set(extra -dict=${case_dict})
+  else()
+    set(extra -max_len=16384)
   endif()
   add_test(NAME fuzz.${f}
     COMMAND fuzz_${f} -max_total_time=${SABODEM_FUZZ_SECONDS} -timeout=20 -print_final_stats=1

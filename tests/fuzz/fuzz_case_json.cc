@@ -13,17 +13,25 @@
 
 namespace {
 
-// Building is linear in the elements, but the fuzzer must stay at thousands of inputs a second:
-// a case the server would accept with a million boulders says nothing new about the builder that
-// one with 200 does not, it only takes longer.
+// The fuzzer must stay at hundreds of inputs a second: a case the server would accept with a
+// million boulders says nothing new about the builder that one with 200 does not, it only takes
+// longer. The dam costs most: choosing the time step solves the frame's eigenproblem densely
+// (ConnectSprings::highest_mode, cubic in the elements), 3 to 4 s under the sanitizers for the
+// 96 elements of cases/demo-dam.json, and minutes, a false "timeout" finding, for the 400 that
+// the per-field limits alone would let through.
 bool small_enough_to_build(const sabodem::CaseSettings& s) {
   if (s.boulders.count > 200) return false;
   // every thread is a WorkerTeam member started and joined per input
   if (s.numerics.threads > 2) return false;
-  if (s.has_dam &&
-      (s.dam.columns_per_face > 8 || s.dam.column_elements > 20 || s.dam.beam_elements > 8))
-    return false;
-  return true;
+  if (!s.has_dam) return true;
+  const sabodem::DamSettings& d = s.dam;
+  if (d.columns_per_face > 8 || d.column_elements > 20 || d.beam_elements > 8) return false;
+  // validate_case's count (columns, beams and struts per level, top joints); fields are in range
+  const long nc = d.columns_per_face;
+  const long levels = static_cast<long>(d.beam_levels.size());
+  const long elements =
+      2 * nc * d.column_elements + levels * (2 * (nc - 1) + nc) * d.beam_elements + 2 * nc;
+  return elements <= 100;
 }
 
 }  // namespace

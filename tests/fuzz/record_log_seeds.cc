@@ -19,8 +19,9 @@ bool write_log(const std::string& path, int records) {
     return false;
   }
   for (int i = 0; i < records; ++i) {
-    // lengths 0, 1, ..., and some past 255 so that a length's second byte is not always 0
-    const std::size_t len = static_cast<std::size_t>(i * 13 % 300);
+    // one empty payload (a legal record that is easy to mistake for padding), and lengths past
+    // 255 so that a length's second byte is not always 0
+    const std::size_t len = i == 1 ? 0 : static_cast<std::size_t>((i * 37 + 5) % 300);
     std::string payload(len, '\0');
     for (std::size_t k = 0; k < len; ++k) payload[k] = static_cast<char>((i * 31 + k * 7) & 0xFF);
     if (sabodem::Status s = log.append(payload); !s) {

@@ -34,8 +34,14 @@ bash "$root/deploy/install-deps.sh"
 export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14
 # abort_on_error: a report ends the process with SIGABRT, which no test harness mistakes for a
 # pass. Set for the build too: gtest_discover_tests runs each test binary once while building.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
-export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# log_path: the service tests run sabodem-server with its stderr in a server.log that no test
+# reads, and ignore how it exits, so a report from the server would pass unseen. Every process
+# writes its reports to a file here instead, and any file there fails the run.
+reports="$tree/sanitizer-reports"
+rm -rf "$reports"
+mkdir -p "$reports"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$reports/report"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/report"
 
 start=$SECONDS
 CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$tree" \
@@ -46,5 +52,17 @@ echo "run.sh: configured and built in $((built - start)) s"
 
 # Anchored: -L is a regular expression, and a bare "verification" also selects
 # verification-long (minutes natively, far longer under the sanitizers).
-ctest --test-dir "$tree" --output-on-failure -L '^(unit|verification|service|fuzz)$'
+rc=0
+ctest --test-dir "$tree" --output-on-failure -L '^(unit|verification|service|fuzz)$' || rc=$?
 echo "run.sh: tests ran in $((SECONDS - built)) s"
+shopt -s nullglob
+found=("$reports"/report.*)
+if [ ${#found[@]} -gt 0 ]; then
+  for f in "${found[@]}"; do
+    echo "=== $f"
+    cat "$f"
+  done
+  echo "run.sh: ${#found[@]} sanitizer report(s) in $reports" >&2
+  [ "$rc" -ne 0 ] || rc=1
+fi
+exit "$rc"

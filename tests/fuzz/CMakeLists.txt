@@ -41,23 +41,29 @@ function(sabodem_fuzz_copy lib copy)
     endif()
   endforeach()
   add_library(${copy} STATIC ${abs})
-  # replaces what the copy was given from this directory: the library's own list already holds
-  # the directory-wide options (the sanitizers) once
-  foreach(p INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES)
-    get_target_property(v ${lib} ${p})
-    if(v)
-      set_property(TARGET ${copy} PROPERTY ${p} "${v}")
-    endif()
+  # Evaluated for the library itself: its flags, and the include paths and definitions of all it
+  # links, also what it found with find_package in its own directory (not visible here).
+  foreach(p INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS)
+    set_property(TARGET ${copy} PROPERTY ${p} "$<TARGET_PROPERTY:${lib},${p}>")
   endforeach()
   get_target_property(links ${lib} LINK_LIBRARIES)
-  foreach(pair IN LISTS C_RELINK)  # "from=to": link the other copy instead of the original
-    string(REPLACE "=" ";" pair "${pair}")
-    list(GET pair 0 from)
-    list(GET pair 1 to)
-    list(TRANSFORM links REPLACE "^${from}$" "${to}")
+  set(visible)
+  foreach(item IN LISTS links)
+    foreach(pair IN LISTS C_RELINK)  # "from=to": link the other copy instead of the original
+      string(REPLACE "=" ";" pair "${pair}")
+      list(GET pair 0 from)
+      list(GET pair 1 to)
+      if(item STREQUAL from)
+        set(item ${to})
+      endif()
+    endforeach()
+    if(TARGET ${item} OR NOT item MATCHES "::")
+      list(APPEND visible ${item})
+    endif()
   endforeach()
-  target_link_libraries(${copy} PUBLIC ${links})
-  target_include_directories(${copy} PUBLIC ${PROJECT_SOURCE_DIR})
+  # The original last, for what it links that is not visible here: the linker takes every
+  # symbol from the copy first, so no object of the original is ever pulled in.
+  target_link_libraries(${copy} PUBLIC ${visible} ${lib})
   target_compile_options(${copy} PRIVATE ${C_COVERAGE})
 endfunction()
 

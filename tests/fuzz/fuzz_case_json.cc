@@ -16,9 +16,9 @@ namespace {
 // The fuzzer must stay at hundreds of inputs a second: a case the server would accept with a
 // million boulders says nothing new about the builder that one with 200 does not, it only takes
 // longer. The dam costs most: choosing the time step solves the frame's eigenproblem densely
-// (ConnectSprings::highest_mode, cubic in the elements), 3 to 4 s under the sanitizers for the
-// 96 elements of cases/demo-dam.json, and minutes, a false "timeout" finding, for the 400 that
-// the per-field limits alone would let through.
+// (ConnectSprings::highest_mode, cubic in the elements): about 1 s in this build for the 96
+// elements of cases/demo-dam.json, and so near a minute, a false "timeout" finding, for the 390
+// that the per-field limits alone would let through.
 bool small_enough_to_build(const sabodem::CaseSettings& s) {
   if (s.boulders.count > 200) return false;
   // every thread is a WorkerTeam member started and joined per input

@@ -45,16 +45,23 @@ struct PileLayout {
   }
 };
 
+// floor(x) as a count: a ratio of in-range lengths can still exceed int (a 1e-300 m boulder in a
+// 0.3 m flume), and converting that is undefined; such a count is clamped, never wrapped
+int count_of(double x) {
+  if (!(x > 0.0)) return 0;
+  return x >= 2147483647.0 ? 2147483647 : static_cast<int>(std::floor(x));
+}
+
 PileLayout pile_layout(const CaseSettings& c) {
   PileLayout p;
   const BoulderSettings& b = c.boulders;
   p.pitch = b.lattice_spacing_factor * b.diameter_max_m;
-  p.per_row = std::max(0, static_cast<int>(std::floor(c.flume.width_m / p.pitch)));
+  p.per_row = count_of(c.flume.width_m / p.pitch);
   p.pitch_y = p.per_row > 0 ? c.flume.width_m / p.per_row : 0.0;
   const double face = c.has_dam ? c.dam.upstream_face_x_m : c.flume.length_m;
   p.release_x = face - b.release_distance_m;
-  p.rows = std::max(0, static_cast<int>(std::floor(p.release_x / p.pitch)));
-  p.layers = std::max(0, static_cast<int>(std::floor(c.flume.wall_height_m / p.pitch)));
+  p.rows = count_of(p.release_x / p.pitch);
+  p.layers = count_of(c.flume.wall_height_m / p.pitch);
   return p;
 }
 

@@ -199,11 +199,15 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
   } else {
     rep.dt_s = outer_max;
   }
-  const int needed = static_cast<int>(std::ceil(rep.dt_s / inner_max * (1.0 - 1e-12)));
+  // in double first: an absurd stiffness makes the ratio overflow int (undefined to convert);
+  // clamped, the count is then refused by the step limits instead
+  const double ratio = std::ceil(rep.dt_s / inner_max * (1.0 - 1e-12));
+  const int needed = ratio < 1e9 ? static_cast<int>(ratio) : 1000000000;
   rep.inner_steps = s.inner_steps > 0 ? s.inner_steps : std::max(1, needed);
   rep.inner_dt_s = rep.dt_s / rep.inner_steps;
   if (rep.inner_dt_s > rep.inner_critical_s && !s.allow_above_critical) {
-    const int stable = static_cast<int>(std::ceil(rep.dt_s / rep.inner_critical_s));
+    const double stable_d = std::ceil(rep.dt_s / rep.inner_critical_s);
+    const long long stable = stable_d < 1e18 ? static_cast<long long>(stable_d) : -1;
     std::ostringstream os;
     os << "must be at least " << stable << " for an outer step of " << seconds(rep.dt_s) << ": "
        << rep.inner_steps << " make an inner step of " << seconds(rep.inner_dt_s)

@@ -243,3 +243,26 @@ TEST(FieldRanges, Utf8IsCheckedToTheByte) {
 
 }  // namespace
 }  // namespace sabodem
+
+namespace sabodem {
+namespace {
+
+// Found by reading what the fuzzer reaches (UBSan: float-to-int overflow in the pile layout): a
+// 1e-300 m boulder is inside its field's range, and the lattice counts it implies must clamp,
+// not wrap. The case is then refused by a limit, never built.
+TEST(FieldRanges, AbsurdRatiosOfInRangeFieldsClampInsteadOfOverflowing) {
+  auto c = server::parse_case_json(
+      R"({"boulders": {"count": 1, "diameter_min_m": 1e-300, "diameter_max_m": 1e-300}})");
+  ASSERT_TRUE(c.ok());
+  CaseSettings s;
+  const auto v = server::validate(*c, &s);
+  EXPECT_TRUE(v.empty());  // every field alone is fine; the step limit refuses it later
+  s.numerics.threads = 1;
+  auto scene = build_case(s);
+  if (scene) {
+    EXPECT_LT(scene->world->dt(), 1e-100);  // a step no server would accept
+  }
+}
+
+}  // namespace
+}  // namespace sabodem

@@ -2,6 +2,7 @@
 add_library(sabodem_engine
   core/result.cc
   core/random.cc
+  core/state_archive.cc
   state/body_store.cc
   state/plane.cc
   state/structure.cc

@@ -23,6 +23,7 @@ sabodem_test(engine_verification verification
     verification/frame_test.cc
     verification/dam_test.cc
     verification/multi_rate_test.cc
+    verification/checkpoint_test.cc
     support/chute_scene.cc
   LIBS sabodem_engine)
 

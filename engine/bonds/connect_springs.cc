@@ -361,4 +361,23 @@ double ConnectSprings::max_frequency(const BodyStore& bs) const {
   return std::sqrt(lambda);
 }
 
+void ConnectSprings::save_state(ArchiveWriter& w) const {
+  w.tag("springs");
+  w.put<std::uint64_t>(a.size());
+  for (const auto* v : {&point, &local_force, &local_moment, &force, &moment}) w.put(*v);
+  w.put(frame);
+  w.put(tangent_);
+}
+
+Status ConnectSprings::load_state(ArchiveReader& r) {
+  if (Status s = r.expect("springs"); !s) return s;
+  if (Status s = r.check<std::uint64_t>(a.size(), "the number of connect springs"); !s) return s;
+  Status st;
+  for (auto* v : {&point, &local_force, &local_moment, &force, &moment})
+    if (st) st = r.get(*v, "the springs' last results");
+  if (st) st = r.get(frame, "the springs' frames");
+  if (st) st = r.get(tangent_, "the springs' tangent");
+  return st;
+}
+
 }  // namespace sabodem

@@ -21,6 +21,7 @@
 
 #include "engine/core/math.h"
 #include "engine/core/result.h"
+#include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
 
 namespace sabodem {
@@ -118,6 +119,11 @@ class ConnectSprings {
   // `pending`: per body, a rotation not yet applied to its orientation (the frame's inner loop
   // turns bodies at its tangent renewals only, world/sub_cycler.h); empty: none.
   double elastic_energy(const BodyStore& bodies, const std::vector<Vec3>& pending = {}) const;
+
+  // The results of the last compute() and its tangent (checkpoints); the definition is the
+  // scene's and must match (checked by count).
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
 
   // ---- definition (hot) ----
   std::vector<std::uint32_t> a, b;

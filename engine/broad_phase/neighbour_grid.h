@@ -42,6 +42,10 @@ class NeighbourGrid {
   const std::vector<Vec3>& reference_positions() const { return position_at_build_; }
   const std::vector<Vec3>& reference_axes() const { return axis_at_build_; }
   double cell_size() const { return cell_size_; }
+  // Where the bodies were at the last build (what the skin test measures from), the build count
+  // and cell size (checkpoints).
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
 
   // Bounding radius used for cylinders: a capsule of the cylinder's half length and radius.
   static double bounding_radius(const BodyStore& b, std::size_t i) {

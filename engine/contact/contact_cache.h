@@ -17,6 +17,7 @@
 #include "engine/contact/contact_law.h"
 #include "engine/contact/linear_spring_dashpot.h"
 #include "engine/core/math.h"
+#include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
 
 namespace sabodem {
@@ -115,6 +116,9 @@ class ContactCache {
   // After the lists are rebuilt: give each pair the history it had, or a fresh one.
   void restore_history(const BodyStore& bodies);
   std::size_t touching_count() const;
+  // Every list, with its histories and coefficients (checkpoints).
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
   std::size_t size(PairKind kind) const;
 
  private:

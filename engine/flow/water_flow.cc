@@ -293,4 +293,20 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
   }
 }
 
+void WaterFlow::save_state(ArchiveWriter& w) const {
+  w.tag("water flow");
+  w.put(rng_);
+  w.put(next_update_);
+  w.put(state_);
+  w.put(uz_factor_);
+}
+
+Status WaterFlow::load_state(ArchiveReader& r) {
+  if (Status s = r.expect("water flow"); !s) return s;
+  if (Status s = r.get(rng_, "the flow's random state"); !s) return s;
+  if (Status s = r.get(next_update_, "the flow's next update"); !s) return s;
+  if (Status s = r.get(state_, "the flow's state"); !s) return s;
+  return r.get(uz_factor_, "the flow's turbulence factors");
+}
+
 }  // namespace sabodem

@@ -103,6 +103,8 @@ class WaterFlow : public BodyForceField {
   void apply(BodyStore& bodies, double time_s, double dt_s, std::size_t begin, std::size_t end,
              std::size_t slot) override;
   void end_step() override;
+  void save_state(ArchiveWriter& w) const override;
+  Status load_state(ArchiveReader& r) override;
 
   // ---- the model's pieces, exposed for tests and docs ----
   double surface_velocity() const { return surface_; }  // U

@@ -64,4 +64,16 @@ LoadSummary LoadHistory::summary(double from, double to) const {
   return out;
 }
 
+void LoadHistory::save_state(ArchiveWriter& w) const {
+  w.tag("load history");
+  w.put(measured_);
+  w.put(points_);
+}
+
+Status LoadHistory::load_state(ArchiveReader& r) {
+  if (Status s = r.expect("load history"); !s) return s;
+  if (Status s = r.check(measured_, "the measured load"); !s) return s;
+  return r.get(points_, "the load history");
+}
+
 }  // namespace sabodem

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/state_archive.h"
 #include "engine/observe/observer.h"
 
 namespace sabodem {
@@ -62,6 +63,8 @@ class LoadHistory {
     return p.total_n;
   }
   LoadSummary summary(double plateau_from_s = 3.0, double plateau_to_s = 5.0) const;
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
 
  private:
   MeasuredLoad measured_;

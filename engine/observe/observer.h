@@ -13,6 +13,8 @@
 
 namespace sabodem {
 
+class World;
+
 struct Sample {
   double time_s = 0.0;
   std::int64_t step = 0;
@@ -47,6 +49,10 @@ class Observer {
   virtual ~Observer() = default;
   virtual void on_sample(const Sample&) {}
   virtual void on_snapshot(const Snapshot&) {}
+  // Every RunOptions::checkpoint_interval_s, between steps (after that step's sample): the
+  // world's state may be saved (World::save_state). A failed checkpoint is the observer's to
+  // report; the run goes on.
+  virtual void on_checkpoint(const World&) {}
   // Once, when the run ends (ok, cancelled, failed).
   virtual void on_finish(const Status&) {}
 };

@@ -72,4 +72,26 @@ void BoulderFeed::emit(const BodyStore& bodies, double t, std::vector<BodyDesc>&
   }
 }
 
+void BoulderFeed::save_state(ArchiveWriter& w) const {
+  w.tag("boulder feed");
+  w.put(rng_);
+  w.put<std::uint64_t>(emitted_);
+  w.put<std::uint64_t>(max_backlog_);
+  w.put(next_radius_);
+}
+
+Status BoulderFeed::load_state(ArchiveReader& r) {
+  if (Status s = r.expect("boulder feed"); !s) return s;
+  std::uint64_t emitted = 0, backlog = 0;
+  if (Status s = r.get(rng_, "the feed's random state"); !s) return s;
+  if (Status s = r.get(emitted, "the feed's count"); !s) return s;
+  if (Status s = r.get(backlog, "the feed's backlog"); !s) return s;
+  if (emitted > s_.count)
+    return Error{ErrorCode::kInvalidArgument, "checkpoint: the feed emitted more than its count",
+                 "checkpoint"};
+  emitted_ = static_cast<std::size_t>(emitted);
+  max_backlog_ = static_cast<std::size_t>(backlog);
+  return r.get(next_radius_, "the feed's next radius");
+}
+
 }  // namespace sabodem

@@ -33,6 +33,8 @@ class BoulderFeed : public BoulderSource {
   void emit(const BodyStore& bodies, double time_s, std::vector<BodyDesc>& out) override;
   BodyDesc lightest() const override;
   std::size_t remaining() const override { return s_.count - emitted_; }
+  void save_state(ArchiveWriter& w) const override;
+  Status load_state(ArchiveReader& r) override;
 
   std::size_t emitted() const { return emitted_; }
   // the most boulders that were ever due but waiting for room at once

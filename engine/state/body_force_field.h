@@ -5,6 +5,7 @@
 
 #include <cstddef>
 
+#include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
 
 namespace sabodem {
@@ -24,6 +25,10 @@ class BodyForceField {
                      std::size_t end, std::size_t slot) = 0;
   // Once per step, after every apply() (single-threaded): combine per-slot state, in slot order.
   virtual void end_step() {}
+  // What the field carries from step to step (its random state, its last update), for
+  // checkpoints. A field with no such state writes and reads nothing.
+  virtual void save_state(ArchiveWriter& /*w*/) const {}
+  virtual Status load_state(ArchiveReader& /*r*/) { return {}; }
 };
 
 }  // namespace sabodem

@@ -1,5 +1,7 @@
 #include "engine/state/body_store.h"
 
+#include <cstring>
+
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -41,6 +43,48 @@ void BodyStore::for_each_column(F&& f) {
   f(node_end);
   f(external_force);
   f(external_torque);
+}
+
+void BodyStore::save_state(ArchiveWriter& w) const {
+  w.tag("bodies");
+  w.put<std::uint64_t>(boulder_begin_);
+  // for_each_column hands out mutable columns; this pass only reads them
+  const_cast<BodyStore*>(this)->for_each_column([&](const auto& column) { w.put(column); });
+  w.put(index_of_id_);
+  w.put(next_id_);
+  w.put(any_boulder_);
+}
+
+Status BodyStore::load_state(ArchiveReader& r) {
+  if (Status s = r.expect("bodies"); !s) return s;
+  if (Status s = r.check<std::uint64_t>(boulder_begin_, "the number of structure bodies"); !s)
+    return s;
+  const std::vector<double> mass_before(mass.begin(), mass.begin() + boulder_begin_);
+  Status st;
+  for_each_column([&](auto& column) {
+    if (st) st = r.get(column, "a body column");
+  });
+  if (!st) return st;
+  if (Status s = r.get(index_of_id_, "the body id index"); !s) return s;
+  if (Status s = r.get(next_id_, "the next body id"); !s) return s;
+  if (Status s = r.get(any_boulder_, "the boulder flag"); !s) return s;
+  bool sizes_agree = true;
+  const std::size_t n = position.size();
+  for_each_column([&](const auto& column) { sizes_agree = sizes_agree && column.size() == n; });
+  if (!sizes_agree || n < boulder_begin_)
+    return Error{ErrorCode::kInvalidArgument, "checkpoint: body columns of different lengths",
+                 "checkpoint"};
+  for (std::uint32_t k : index_of_id_)
+    if (k != UINT32_MAX && k >= n)
+      return Error{ErrorCode::kInvalidArgument, "checkpoint: a body id points past the store",
+                   "checkpoint"};
+  for (std::size_t j = 0; j < boulder_begin_; ++j)
+    if (std::memcmp(&mass[j], &mass_before[j], sizeof(double)) != 0)
+      return Error{ErrorCode::kInvalidArgument,
+                   "checkpoint: the structure's masses differ from this scene's (written for "
+                   "another case)",
+                   "checkpoint"};
+  return {};
 }
 
 void BodyStore::reserve(std::size_t n) {

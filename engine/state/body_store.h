@@ -9,6 +9,7 @@
 
 #include "engine/core/math.h"
 #include "engine/core/result.h"
+#include "engine/core/state_archive.h"
 
 namespace sabodem {
 
@@ -61,6 +62,11 @@ class BodyStore {
   // Sets angular_momentum from angular_velocity for every body (after editing velocities).
   void sync_angular_momentum();
   double kinetic_energy(std::size_t i) const;
+
+  // Every column, hot and cold, and the id index (checkpoints). load_state expects a store built
+  // from the same scene: the same structure in front (checked), any boulders after it.
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
 
   // ---- hot state (read or written every step) ----
   std::vector<Vec3> position;

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
 
 namespace sabodem {
@@ -20,6 +21,10 @@ class BoulderSource {
   virtual BodyDesc lightest() const = 0;
   // Boulders still to come; 0 once the source is spent.
   virtual std::size_t remaining() const = 0;
+  // What the source carries from step to step (how many it has emitted, its random state), for
+  // checkpoints.
+  virtual void save_state(ArchiveWriter& w) const = 0;
+  virtual Status load_state(ArchiveReader& r) = 0;
 };
 
 }  // namespace sabodem

@@ -91,6 +91,11 @@ class SubCycler {
 
   static constexpr double kMaxTangentTurn = 3e-5;  // [rad]
 
+  // Everything the loop carries from one outer step to the next: the inner set and who joined or
+  // left it, the motion since the tangent, the held forces (checkpoints).
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
+
  private:
   void resync(BodyStore& bodies);
 

@@ -130,6 +130,12 @@ Status World::rebuild_neighbours() {
   sub_cycler_.classify(bodies_, cache_, step_class_);
   inner_.assign(bodies_.size(), 0);
   for (std::uint32_t i : sub_cycler_.inner_boulders()) inner_[i] = 1;
+  split_work();
+  rebuild_due_ = false;
+  return {};
+}
+
+void World::split_work() {
   // The thread that also runs the structure's loop takes fewer boulders: the loop's time over the
   // time of a unit of boulder work (a body or a pair), both as measured over the last steps. The
   // split decides only who computes what, never a result, so it may follow the clock. Before any
@@ -147,7 +153,110 @@ Status World::rebuild_neighbours() {
   contact_loads_.plane_blocks.assign((partition_.blocks() + 1) * planes_.size(), Vec3::Zero());
   block_energy_.assign(partition_.blocks(), 0.0);
   block_work_.assign(partition_.blocks(), 0.0);
-  rebuild_due_ = false;
+}
+
+void World::save_state(ArchiveWriter& w) const {
+  w.tag("world");
+  // what the case fixes: a checkpoint of another scene or step is refused on reading
+  w.put(report_.dt_s);
+  w.put(report_.inner_steps);
+  w.put<std::uint64_t>(planes_.size());
+  w.put<std::uint64_t>(fields_.size());
+  w.put<std::uint64_t>(sources_.size());
+  bodies_.save_state(w);
+  cache_.save_state(w);
+  grid_.save_state(w);
+  sub_cycler_.save_state(w);
+  springs_.save_state(w);
+  for (const auto& f : fields_) f->save_state(w);
+  for (const auto& s : sources_) s->save_state(w);
+  w.tag("run");
+  w.put(step_class_);
+  w.put(inner_);
+  w.put(contact_loads_.element);
+  w.put(contact_loads_.plane);
+  w.put(body_force_);
+  w.put(body_torque_);
+  w.put(structure_stats_);
+  w.put(structure_contacts_);
+  w.put(rebuild_due_);
+  w.put(time_);
+  w.put(steps_);
+  w.put(energy_in_);
+  w.put(kinetic_);
+  w.put(last_max_overlap_);
+  w.put(last_worst_body_);
+  w.put<std::uint64_t>(last_touching_);
+  w.put<std::uint64_t>(last_structure_touching_);
+  w.put<std::uint64_t>(removed_downstream_);
+  w.put<std::uint64_t>(removed_other_);
+  w.put(momentum_supplied_);
+  w.put(momentum_removed_);
+  w.tag("end");
+}
+
+Status World::load_state(ArchiveReader& r) {
+  if (!prepared_)
+    return Error{ErrorCode::kInternal, "World::load_state before prepare()", "checkpoint"};
+  Status st = r.expect("world");
+  if (st) st = r.check(report_.dt_s, "the time step");
+  if (st) st = r.check(report_.inner_steps, "the inner step count");
+  if (st) st = r.check<std::uint64_t>(planes_.size(), "the number of planes");
+  if (st) st = r.check<std::uint64_t>(fields_.size(), "the number of force fields");
+  if (st) st = r.check<std::uint64_t>(sources_.size(), "the number of boulder sources");
+  if (st) st = bodies_.load_state(r);
+  if (st) st = cache_.load_state(r);
+  if (st) st = grid_.load_state(r);
+  if (st) st = sub_cycler_.load_state(r);
+  if (st) st = springs_.load_state(r);
+  for (auto& f : fields_)
+    if (st) st = f->load_state(r);
+  for (auto& s : sources_)
+    if (st) st = s->load_state(r);
+  if (st) st = r.expect("run");
+  if (st) st = r.get(step_class_, "the step classes");
+  if (st) st = r.get(inner_, "the inner set");
+  if (st) st = r.get(contact_loads_.element, "the element loads");
+  if (st) st = r.get(contact_loads_.plane, "the plane loads");
+  if (st) st = r.get(body_force_, "the body forces");
+  if (st) st = r.get(body_torque_, "the body torques");
+  if (st) st = r.get(structure_stats_, "the structure's tallies");
+  if (st) st = r.get(structure_contacts_, "the structure's contacts");
+  if (st) st = r.get(rebuild_due_, "the rebuild flag");
+  if (st) st = r.get(time_, "the time");
+  if (st) st = r.get(steps_, "the step count");
+  if (st) st = r.get(energy_in_, "the energy put in");
+  if (st) st = r.get(kinetic_, "the kinetic energy");
+  if (st) st = r.get(last_max_overlap_, "the overlap");
+  if (st) st = r.get(last_worst_body_, "the overlap's body");
+  std::uint64_t touching = 0, structure_touching = 0, downstream = 0, other = 0;
+  if (st) st = r.get(touching, "the contact count");
+  if (st) st = r.get(structure_touching, "the structure's contact count");
+  if (st) st = r.get(downstream, "the boulders removed downstream");
+  if (st) st = r.get(other, "the boulders removed elsewhere");
+  if (st) st = r.get(momentum_supplied_, "the momentum supplied");
+  if (st) st = r.get(momentum_removed_, "the momentum removed");
+  if (st) st = r.expect("end");
+  if (st && !r.done())
+    st = Error{ErrorCode::kInvalidArgument, "checkpoint: bytes after the end", "checkpoint"};
+  const std::size_t n = bodies_.size();
+  if (st &&
+      (step_class_.size() != n || inner_.size() != n || grid_.reference_positions().size() != n ||
+       contact_loads_.element.size() != bodies_.boulder_begin() ||
+       contact_loads_.plane.size() != planes_.size()))
+    st = Error{ErrorCode::kInvalidArgument,
+               "checkpoint: per-body state of different lengths (" + std::to_string(n) + " bodies)",
+               "checkpoint"};
+  if (!st) {
+    // half a world is worse than none: the caller must not step it
+    prepared_ = false;
+    return st;
+  }
+  last_touching_ = static_cast<std::size_t>(touching);
+  last_structure_touching_ = static_cast<std::size_t>(structure_touching);
+  removed_downstream_ = static_cast<std::size_t>(downstream);
+  removed_other_ = static_cast<std::size_t>(other);
+  split_work();
   return {};
 }
 
@@ -407,6 +516,7 @@ Status World::run(const RunOptions& o, Observer* obs) {
   };
   const std::int64_t sample_every = every(o.sample_interval_s);
   const std::int64_t snapshot_every = every(o.snapshot_interval_s);
+  const std::int64_t checkpoint_every = every(o.checkpoint_interval_s);
   const std::int64_t end_step = std::llround(o.end_time_s / dt);
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -433,6 +543,8 @@ Status World::run(const RunOptions& o, Observer* obs) {
       break;
     }
     emit();
+    if (obs && checkpoint_every > 0 && steps_ % checkpoint_every == 0 && steps_ < end_step)
+      obs->on_checkpoint(*this);
     if (o.max_wall_s > 0.0 && steps_ % 256 == 0) {
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

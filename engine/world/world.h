@@ -84,6 +84,9 @@ struct RunOptions {
   const std::atomic<bool>* cancel = nullptr;
   std::int64_t max_steps = 0;  // 0: no limit
   double max_wall_s = 0.0;     // 0: no limit
+  // Every this many seconds of simulated time (at the step nearest each multiple) the observer's
+  // on_checkpoint is called after the step's sample; 0: never.
+  double checkpoint_interval_s = 0.0;
 };
 
 class World {
@@ -113,6 +116,15 @@ class World {
 
   Sample sample() const;
   Snapshot snapshot() const;
+
+  // Checkpoints. The dynamic state between two steps: bodies, contact lists and histories, the
+  // neighbour grid's reference, the structure loop, the force fields' and sources' state and
+  // the run's tallies. load_state needs a world built from the same case and prepared (the
+  // static parts, the time step, the joint table are the case's); after it, the run goes on
+  // bitwise as it would have from that step, with any thread count (CheckpointTest.*). The bytes
+  // are this build's own (core/state_archive.h).
+  void save_state(ArchiveWriter& w) const;
+  Status load_state(ArchiveReader& r);
 
   double time() const { return time_; }
   std::int64_t steps() const { return steps_; }
@@ -149,6 +161,9 @@ class World {
 
  private:
   Status rebuild_neighbours();
+  // Shares the boulders among the threads and sizes the per-block buffers (after a rebuild or a
+  // restore): decides only who computes what.
+  void split_work();
   Status supply_boulders();
   Status check_stability(const IntegrationStats& is) const;
   void thread_step(int t, double dt);

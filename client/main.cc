@@ -434,6 +434,15 @@ int cmd_status(Connection& c, const Globals& g, const std::string& id) {
               100.0 * p.fraction(), p.sim_time_s(), p.end_time_s(),
               static_cast<long long>(p.steps()), p.steps_per_s(),
               static_cast<long long>(p.load_samples()));
+  if (job.has_checkpoint()) {
+    const v1::CheckpointInfo& k = job.checkpoint();
+    std::printf("  checkpoint: member %d at t %.3f s (step %lld, %.1f MiB)\n", k.ensemble_member(),
+                k.sim_time_s(), static_cast<long long>(k.step()),
+                static_cast<double>(k.bytes()) / (1 << 20));
+  }
+  if (job.resumes() > 0)
+    std::printf("  resumed %d time%s (%d after a crash)\n", job.resumes(),
+                job.resumes() == 1 ? "" : "s", job.crashes());
   if (!job.error().empty()) std::printf("  error: %s\n", job.error().c_str());
   return kOk;
 }
@@ -473,6 +482,23 @@ int cmd_cancel(Connection& c, const std::string& id) {
   const grpc::Status st = c.stub().CancelJob(ctx.get(), req, &job);
   if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
   std::printf("%s: cancel requested (%s)\n", id.c_str(), v1::JobState_Name(job.state()).c_str());
+  return kOk;
+}
+
+int cmd_resume(Connection& c, const std::string& id) {
+  v1::ResumeJobRequest req;
+  req.set_id(id);
+  v1::Job job;
+  auto ctx = c.context(30);
+  const grpc::Status st = c.stub().ResumeJob(ctx.get(), req, &job);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  if (job.has_checkpoint())
+    std::printf("%s: %s, goes on from its checkpoint (member %d, t = %.3f s)\n", id.c_str(),
+                v1::JobState_Name(job.state()).c_str(), job.checkpoint().ensemble_member(),
+                job.checkpoint().sim_time_s());
+  else
+    std::printf("%s: %s, runs from its start (no checkpoint)\n", id.c_str(),
+                v1::JobState_Name(job.state()).c_str());
   return kOk;
 }
 
@@ -519,6 +545,9 @@ int main(int argc, char** argv) {
   auto* list_cmd = app.add_subcommand("list", "every job the server has");
   auto* cancel_cmd = app.add_subcommand("cancel", "cancel a job");
   cancel_cmd->add_option("job", job_id, "job id")->required();
+  auto* resume_cmd = app.add_subcommand(
+      "resume", "queue an INTERRUPTED job again: it goes on from its checkpoint");
+  resume_cmd->add_option("job", job_id, "job id")->required();
   auto* delete_cmd = app.add_subcommand("delete", "delete a finished job and its stored files");
   delete_cmd->add_option("job", job_id, "job id")->required();
   auto* fetch_cmd = app.add_subcommand("fetch", "download a job's results folder");
@@ -548,6 +577,7 @@ int main(int argc, char** argv) {
   if (*list_cmd) return cmd_list(conn, g);
   if (*cancel_cmd) return cmd_cancel(conn, job_id);
   if (*delete_cmd) return cmd_delete(conn, job_id);
+  if (*resume_cmd) return cmd_resume(conn, job_id);
   if (*fetch_cmd) return fetch(conn, g, job_id, out_dir);
   if (*watch_cmd) return watch(conn, g, job_id, OnInterrupt::kDetach);
   if (*submit_cmd) {

@@ -6,6 +6,7 @@ add_library(sabodem_server_lib
   field_ranges.cc
   record_log.cc
   job_store.cc
+  job_checkpoint.cc
   job_manager.cc
   result_files.cc
   simulation_service.cc
@@ -14,6 +15,8 @@ target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
+# the build a checkpoint names (server/job_checkpoint.h)
+target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_VERSION="${PROJECT_VERSION}")
 
 add_executable(sabodem-server server_main.cc)
 target_include_directories(sabodem-server PRIVATE ${CLI11_INCLUDE})

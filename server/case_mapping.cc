@@ -222,6 +222,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(o, end_time_s, s.output.end_time_s);
   TAKE(o, sample_interval_s, s.output.sample_interval_s);
   TAKE(o, snapshot_interval_s, s.output.snapshot_interval_s);
+  TAKE(o, checkpoint_interval_s, s.output.checkpoint_interval_s);
 
   const v1::Design& d = c.design();
   TAKE(d, internal_friction_deg, s.design.internal_friction_deg);
@@ -328,6 +329,7 @@ v1::Case to_proto(const CaseSettings& s) {
   o->set_end_time_s(s.output.end_time_s);
   o->set_sample_interval_s(s.output.sample_interval_s);
   o->set_snapshot_interval_s(s.output.snapshot_interval_s);
+  o->set_checkpoint_interval_s(s.output.checkpoint_interval_s);
   v1::Design* d = c.mutable_design();
   d->set_internal_friction_deg(s.design.internal_friction_deg);
   d->set_unit_weight_n_m3(s.design.unit_weight_n_m3);

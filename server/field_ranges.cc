@@ -87,6 +87,7 @@ const std::vector<FieldRange> kRanges = {
     {"sabodem.v1.Output.end_time_s", 0, 3600, kOpen, kClosed},
     {"sabodem.v1.Output.sample_interval_s", 0, 3600, kOpen, kClosed},
     {"sabodem.v1.Output.snapshot_interval_s", 0, 3600, kClosed, kClosed},
+    {"sabodem.v1.Output.checkpoint_interval_s", 0, 3600, kClosed, kClosed},
     {"sabodem.v1.Design.internal_friction_deg", 0, 90, kOpen, kOpen},
     {"sabodem.v1.Design.unit_weight_n_m3", 0, 1e6, kOpen, kClosed},
     {"sabodem.v1.Design.wall_friction_deg", 0, 90, kClosed, kOpen},

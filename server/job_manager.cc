@@ -18,6 +18,7 @@
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/job_checkpoint.h"
 #include "server/result_files.h"
 
 namespace sabodem::server {
@@ -100,10 +101,20 @@ void count_boulders(const World& w, const CaseSettings& c, std::int64_t& trapped
 
 // The engine's run, seen from the job: samples and snapshots go to the store as they come, and
 // the job's progress is refreshed a few times a second. Never waits on a reader.
+// Where a job's checkpoints go and what they carry besides the running member's state.
+struct CheckpointTarget {
+  std::string path;         // checkpoint.bin in the job's directory; empty: no checkpoints
+  std::string fingerprint;  // the case and the build (job_checkpoint.h)
+  const std::vector<MemberResult>* done = nullptr;
+};
+
 class JobObserver : public Observer {
  public:
+  // Records go to the logs from `next_load` and `next_snapshot` on. A resumed run passes the
+  // records its first attempt wrote after its checkpoint: those are compared, not written again.
   JobObserver(std::shared_ptr<JobEntry> e, const Structure& st, const ServerLimits& lim, int member,
-              int members, double end_time, double dt)
+              int members, double end_time, double dt, std::size_t next_load,
+              std::size_t next_snapshot, CheckpointTarget target)
       : e_(std::move(e)),
         loads_(e_->files->loads_writer()),
         snapshots_(e_->files->snapshots_writer()),
@@ -113,6 +124,9 @@ class JobObserver : public Observer {
         members_(members),
         end_time_(end_time),
         dt_(dt),
+        next_load_(next_load),
+        next_snapshot_(next_snapshot),
+        target_(std::move(target)),
         t0_(Clock::now()),
         last_(t0_),
         last_sync_(t0_) {}
@@ -121,8 +135,10 @@ class JobObserver : public Observer {
     if (failed_) return;
     history.add(s);
     RecordLog& log = *loads_;
-    const auto seq = static_cast<std::int64_t>(log.size());
-    if (Status st = log.append(to_proto(s, st_, seq, member_).SerializeAsString()); !st) {
+    const auto seq = static_cast<std::int64_t>(next_load_);
+    if (Status st =
+            put(log, next_load_, to_proto(s, st_, seq, member_).SerializeAsString(), "loads.log");
+        !st) {
       fail(st.error().to_string());
       return;
     }
@@ -146,8 +162,10 @@ class JobObserver : public Observer {
   void on_snapshot(const Snapshot& s) override {
     if (failed_ || member_ != 0) return;  // snapshots of the first ensemble member
     RecordLog& log = *snapshots_;
-    const auto index = static_cast<std::int64_t>(log.size());
-    if (Status st = log.append(to_proto(s, index).SerializeAsString()); !st) {
+    const auto index = static_cast<std::int64_t>(next_snapshot_);
+    if (Status st =
+            put(log, next_snapshot_, to_proto(s, index).SerializeAsString(), "snapshots.log");
+        !st) {
       fail(st.error().to_string());
       return;
     }
@@ -158,11 +176,84 @@ class JobObserver : public Observer {
     e_->changed.notify_all();
   }
 
+  void on_checkpoint(const World& w) override {
+    if (!failed_) checkpoint(w);
+  }
+
+  // Writes the checkpoint of this moment. A checkpoint that cannot be written is logged and the
+  // run goes on: the last one stays (the worst case is more to redo after a crash).
+  void checkpoint(const World& w) {
+    if (target_.path.empty()) return;
+    const auto t0 = Clock::now();
+    // the records a checkpoint counts must be on disk before it is
+    for (RecordLog* log : {loads_.get(), snapshots_.get()}) {
+      if (Status s = log->sync(); !s) {
+        spdlog::warn("job {}: no checkpoint at t = {} s: {}", e_->job.id(), w.time(),
+                     s.error().message);
+        return;
+      }
+    }
+    JobCheckpoint c;
+    c.member = member_;
+    c.done = *target_.done;
+    c.load_records = next_load_;
+    c.snapshot_records = next_snapshot_;
+    c.sim_time_s = w.time();
+    c.step = w.steps();
+    ArchiveWriter h;
+    history.save_state(h);
+    c.history = h.take();
+    ArchiveWriter ws;
+    w.save_state(ws);
+    c.world = ws.take();
+    const std::string bytes = encode_checkpoint(c, target_.fingerprint);
+    if (Status s = write_file_atomic(target_.path, bytes); !s) {
+      spdlog::warn("job {}: no checkpoint at t = {} s: {}", e_->job.id(), w.time(),
+                   s.error().message);
+      return;
+    }
+    checkpoint_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(e_->mu);
+    v1::CheckpointInfo* info = e_->job.mutable_checkpoint();
+    info->set_ensemble_member(member_);
+    info->set_sim_time_s(w.time());
+    info->set_step(w.steps());
+    info->set_bytes(static_cast<std::int64_t>(bytes.size()));
+    *info->mutable_written() = now_ts();
+    info->set_load_samples(static_cast<std::int64_t>(next_load_));
+    ++e_->version;
+  }
+
   bool failed() const { return failed_; }
   const std::string& failure() const { return failure_; }
+  std::size_t next_load() const { return next_load_; }
+  std::size_t next_snapshot() const { return next_snapshot_; }
   LoadHistory history;
+  double checkpoint_s = 0.0;  // wall time spent writing checkpoints
 
  private:
+  // Appends a record, or, for one the log already holds (a resumed run passing what its first
+  // attempt wrote), checks that it is the same bytes: a resumed run that is not the original
+  // fails here rather than leave a log that is half one run and half another.
+  static Status put(RecordLog& log, std::size_t& next, const std::string& payload,
+                    const char* name) {
+    if (next < log.size()) {
+      auto stored = log.read(next, 1);
+      if (!stored) return stored.error();
+      if (stored->empty() || stored->front() != payload)
+        return Error{ErrorCode::kInternal,
+                     std::string(name) + " record " + std::to_string(next) +
+                         " differs from the one stored before the job was interrupted: the "
+                         "resumed run is not the original (another build?)",
+                     ""};
+      ++next;
+      return {};
+    }
+    if (Status s = log.append(payload); !s) return s;
+    ++next;
+    return {};
+  }
+
   void publish(const Sample& s) {
     const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
     const double rate = wall > 0.0 ? static_cast<double>(s.step) / wall : 0.0;
@@ -198,6 +289,8 @@ class JobObserver : public Observer {
   const ServerLimits& lim_;
   int member_, members_;
   double end_time_, dt_;
+  std::size_t next_load_, next_snapshot_;
+  CheckpointTarget target_;
   Clock::time_point t0_, last_, last_sync_;
   bool failed_ = false;
   std::string failure_;
@@ -342,11 +435,30 @@ Status JobManager::start() {
         e->job.set_state(v1::FAILED);
         e->job.set_error("stored case unreadable: " + parsed.error().to_string());
       }
-      if (e->job.state() == v1::RUNNING) {
-        // the server stopped (or died) while it ran: what it stored stays, the job ends here
-        e->job.set_state(v1::INTERRUPTED);
-        e->job.set_error("the server stopped while the job ran");
-        *e->job.mutable_finished() = now_ts();
+      const bool crashed = e->job.state() == v1::RUNNING;
+      if (crashed || (e->job.state() == v1::INTERRUPTED && e->job.resume_on_start())) {
+        // The server died (RUNNING) or stopped (INTERRUPTED, to resume) while it ran: what it
+        // stored stays, and the job goes on from its checkpoint - unless it has been running at
+        // too many crashes to be innocent of them.
+        if (crashed) e->job.set_crashes(e->job.crashes() + 1);
+        e->job.set_resume_on_start(false);
+        if (limits_.resume_on_start && e->job.crashes() <= limits_.max_crashes) {
+          e->job.set_state(v1::QUEUED);
+          e->job.set_resumes(e->job.resumes() + 1);
+          e->job.set_error("");
+          e->job.clear_finished();
+          spdlog::info("job {}: {}; it resumes from its last checkpoint", job.id(),
+                       crashed ? "the server stopped unexpectedly while it ran"
+                               : "the server stopped while it ran");
+        } else {
+          e->job.set_state(v1::INTERRUPTED);
+          e->job.set_error(
+              !limits_.resume_on_start
+                  ? "the server stopped while the job ran (ResumeJob runs it on)"
+                  : "the server stopped unexpectedly " + std::to_string(e->job.crashes()) +
+                        " times while the job ran: not resumed by itself (ResumeJob runs it on)");
+          if (!e->job.has_finished()) *e->job.mutable_finished() = now_ts();
+        }
       }
       // every log is read once: a damaged record is reported now, not when someone streams it
       counts_from_logs(*e, job.id());
@@ -548,6 +660,38 @@ Result<v1::Job> JobManager::cancel(const std::string& id) {
   return e->snapshot();
 }
 
+Result<v1::Job> JobManager::resume(const std::string& id) {
+  std::shared_ptr<JobEntry> e = find(id);
+  if (!e) return Error{ErrorCode::kNotFound, "no job " + id, "id"};
+  std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_) return Error{ErrorCode::kFailedPrecondition, "the server is stopping", ""};
+  {
+    std::lock_guard<std::mutex> job_lock(e->mu);
+    if (e->job.state() != v1::INTERRUPTED)
+      return Error{ErrorCode::kFailedPrecondition,
+                   "job " + id + " is " + v1::JobState_Name(e->job.state()) +
+                       ": only an INTERRUPTED job resumes (submit the case again to rerun it)",
+                   "id"};
+    if (queue_.size() >= limits_.max_queue)
+      return Error{ErrorCode::kLimitExceeded,
+                   "the queue is full (" + std::to_string(limits_.max_queue) + " jobs)", ""};
+    e->job.set_state(v1::QUEUED);
+    e->job.set_resumes(e->job.resumes() + 1);
+    e->job.set_crashes(0);  // asked for: the count starts again
+    e->job.set_resume_on_start(false);
+    e->job.set_error("");
+    e->job.clear_finished();
+    e->cancel = false;
+    save(*e);
+    ++e->version;
+    e->changed.notify_all();
+  }
+  queue_.push_back(e);
+  queue_cv_.notify_one();
+  spdlog::info("job {} resumed on request", id);
+  return e->snapshot();
+}
+
 Result<std::uint64_t> JobManager::remove(const std::string& id) {
   std::unique_lock<std::mutex> lock(mu_);
   auto it = jobs_.find(id);
@@ -650,6 +794,11 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
   if (auto l = e->files->loads_writer()) (void)l->sync();
   if (auto l = e->files->snapshots_writer()) (void)l->sync();
   e->files->close();  // a finished job holds no file descriptor
+  if (state != v1::INTERRUPTED) {
+    // a final job is never resumed: its checkpoint would only hold disk
+    std::error_code ec;
+    std::filesystem::remove(e->files->dir() + "/checkpoint.bin", ec);
+  }
   save(*e);
   ++e->version;
   e->changed.notify_all();
@@ -696,14 +845,82 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   }
   const auto t0 = Clock::now();
   const int members = std::max(1, e->ensemble_members);
-  std::vector<LoadSummary> summaries;
-  std::vector<std::int64_t> trapped(members), passed(members);
+  std::vector<MemberResult> done;
   double dt = 0.0, inner_dt = 0.0;
   int inner_steps = 1;
-  std::int64_t steps = 0;
   DesignLoads design;
   MeasuredLoad measured = MeasuredLoad::kLoadCell;
-  for (int m = 0; m < members; ++m) {
+
+  // ---- where to start: the last checkpoint, or the beginning ----
+  const std::shared_ptr<RecordLog> loads_log = e->files->loads_writer();
+  const std::shared_ptr<RecordLog> snaps_log = e->files->snapshots_writer();
+  CheckpointTarget target;
+  if (e->settings.output.checkpoint_interval_s > 0.0) {
+    auto text = store_.read_case(e->job.id());
+    target.path = e->files->dir() + "/checkpoint.bin";
+    target.fingerprint = checkpoint_fingerprint(text ? *text : e->job.submitted_case());
+  }
+  target.done = &done;
+  std::optional<JobCheckpoint> resume;
+  const std::string ckpt_path = e->files->dir() + "/checkpoint.bin";
+  if (std::filesystem::exists(ckpt_path)) {
+    auto bytes = read_file(ckpt_path);
+    auto c =
+        !bytes ? Result<JobCheckpoint>(bytes.error())
+        : target.path.empty()
+            ? Result<JobCheckpoint>(Error{ErrorCode::kInvalidArgument, "checkpoints are off", ""})
+            : decode_checkpoint(*bytes, target.fingerprint);
+    if (c && c->member >= members)
+      c = Error{ErrorCode::kInvalidArgument, "member past the end", ""};
+    if (c && (c->load_records > loads_log->size() || c->snapshot_records > snaps_log->size()))
+      c = Error{ErrorCode::kInvalidArgument,
+                "it counts " + std::to_string(c->load_records) + " samples, loads.log holds " +
+                    std::to_string(loads_log->size()),
+                ""};
+    if (c) {
+      resume = std::move(*c);
+    } else {
+      spdlog::warn("job {}: checkpoint not used ({}): the job runs from its start", e->job.id(),
+                   c.error().message);
+    }
+  }
+  // Records past the starting point are regenerated bit for bit and compared as they come. A
+  // damaged log cannot be compared (its indices shift past the damage): the job then runs from
+  // its start and writes that log anew, which repairs it - the run is deterministic, so nothing
+  // a client has seen changes.
+  const bool damaged = !loads_log->damage().empty() || !snaps_log->damage().empty();
+  if (damaged) {
+    spdlog::warn("job {}: its logs hold damage; it runs again from its start and rewrites them",
+                 e->job.id());
+    resume.reset();
+    for (auto [log, name] :
+         {std::pair{loads_log.get(), "loads.log"}, {snaps_log.get(), "snapshots.log"}}) {
+      if (log->damage().empty()) continue;
+      if (Status st = log->truncate(0); !st) {
+        finish(e, v1::FAILED, st.error().to_string());
+        return;
+      }
+      // what was lost is written again: the job's record of the loss goes with it
+      std::lock_guard<std::mutex> lock(e->mu);
+      auto* losses = e->job.mutable_data_loss();
+      for (int k = losses->size(); k-- > 0;)
+        if (losses->Get(k).file() == name) losses->DeleteSubrange(k, 1);
+    }
+  }
+  std::size_t next_load = resume ? resume->load_records : 0;
+  std::size_t next_snap = resume ? resume->snapshot_records : 0;
+  int first_member = 0;
+  if (resume) {
+    first_member = resume->member;
+    done = resume->done;
+    spdlog::info("job {}: resumes from its checkpoint at member {}, t = {} s (step {})",
+                 e->job.id(), resume->member, resume->sim_time_s, resume->step);
+  } else if (next_load < loads_log->size()) {
+    spdlog::info("job {}: runs again from its start ({} samples stored are compared as they come)",
+                 e->job.id(), loads_log->size());
+  }
+
+  for (int m = first_member; m < members; ++m) {
     CaseSettings s = e->settings;
     s.seed = e->settings.seed + static_cast<std::uint64_t>(m);
     apply_core_budget(s);
@@ -721,26 +938,51 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     dt = w.dt();
     inner_dt = w.time_step().inner_dt_s;
     inner_steps = w.time_step().inner_steps;
-    JobObserver obs(e, w.structure(), limits_, m, members, s.output.end_time_s, w.dt());
+    JobObserver obs(e, w.structure(), limits_, m, members, s.output.end_time_s, w.dt(), next_load,
+                    next_snap, target);
     obs.history = LoadHistory(measured);
+    if (resume && m == resume->member) {
+      ArchiveReader wr(resume->world), hr(resume->history);
+      Status st = w.load_state(wr);
+      if (st) st = obs.history.load_state(hr);
+      if (!st) {
+        // a checkpoint that passed its checksum and names this build and case but does not load
+        // is a bug: say so rather than run on from a state that is not the job's
+        finish(e, v1::FAILED, "cannot resume from the checkpoint: " + st.error().to_string());
+        return;
+      }
+    }
     RunOptions ro;
     ro.end_time_s = s.output.end_time_s;
     ro.sample_interval_s = s.output.sample_interval_s;
     ro.snapshot_interval_s = s.output.snapshot_interval_s;
+    ro.checkpoint_interval_s = target.path.empty() ? 0.0 : s.output.checkpoint_interval_s;
     ro.cancel = &e->cancel;
     ro.max_steps = limits_.max_steps;
     const double used = std::chrono::duration<double>(Clock::now() - t0).count();
     ro.max_wall_s = std::max(1.0, limits_.max_wall_s - used);
     const Status st = w.run(ro, &obs);
-    steps += w.steps();
+    next_load = obs.next_load();
+    next_snap = obs.next_snapshot();
     if (obs.failed()) {
       finish(e, v1::FAILED, obs.failure());
       return;
     }
     if (!st) {
-      if (st.error().code == ErrorCode::kCancelled) {
-        finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED,
-               stopping_ ? "the server stopped while the job ran" : "cancelled");
+      if (st.error().code == ErrorCode::kCancelled && stopping_) {
+        // the server stops: the state of this very step is the checkpoint, and the job goes on
+        // from it when the server starts again
+        obs.checkpoint(w);
+        {
+          std::lock_guard<std::mutex> lock(e->mu);
+          e->job.set_resume_on_start(limits_.resume_on_start);
+        }
+        finish(e, v1::INTERRUPTED,
+               limits_.resume_on_start
+                   ? "the server stopped while the job ran; it goes on when the server starts"
+                   : "the server stopped while the job ran");
+      } else if (st.error().code == ErrorCode::kCancelled) {
+        finish(e, v1::CANCELLED, "cancelled");
       } else {
         finish(e, v1::FAILED, st.error().to_string());
       }
@@ -753,8 +995,20 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
                  " s, step " + std::to_string(w.dt()) + " s): nothing was simulated");
       return;
     }
-    summaries.push_back(obs.history.summary());
-    count_boulders(w, s, trapped[m], passed[m]);
+    MemberResult r;
+    r.summary = obs.history.summary();
+    count_boulders(w, s, r.trapped, r.passed);
+    r.steps = w.steps();
+    done.push_back(r);
+  }
+  std::vector<LoadSummary> summaries;
+  std::vector<std::int64_t> trapped, passed;
+  std::int64_t steps = 0;
+  for (const MemberResult& r : done) {
+    summaries.push_back(r.summary);
+    trapped.push_back(r.trapped);
+    passed.push_back(r.passed);
+    steps += r.steps;
   }
 
   // ---- results ----
@@ -844,8 +1098,8 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     files.push_back(name);
     return true;
   };
-  const std::shared_ptr<RecordLog> loads = e->files->loads_writer();
-  const std::shared_ptr<RecordLog> snaps = e->files->snapshots_writer();
+  const std::shared_ptr<RecordLog>& loads = loads_log;
+  const std::shared_ptr<RecordLog>& snaps = snaps_log;
   auto records = loads->read(0, loads->size());
   if (!records) {
     finish(e, v1::FAILED, records.error().to_string());

@@ -47,6 +47,10 @@ struct ServerLimits {
   // retention of finished jobs (0: no limit): the newest keep_jobs, none older than keep_days
   std::size_t keep_jobs = 0;
   double keep_days = 0.0;
+  // Jobs the server was running when it stopped or crashed go on from their checkpoint when it
+  // starts again; one that was running at more than max_crashes crashes stays INTERRUPTED.
+  bool resume_on_start = true;
+  int max_crashes = 3;
 };
 
 // What a case becomes before it is accepted: its settings, the job record's estimate and
@@ -112,6 +116,9 @@ class JobManager {
   std::shared_ptr<JobEntry> find(const std::string& id);
   std::vector<std::shared_ptr<JobEntry>> list();
   Result<v1::Job> cancel(const std::string& id);
+  // Queues an INTERRUPTED job again (FAILED_PRECONDITION otherwise; RESOURCE_EXHAUSTED when the
+  // queue is full): it goes on from its checkpoint.
+  Result<v1::Job> resume(const std::string& id);
   const ServerLimits& limits() const { return limits_; }
   // Each running job's core budget: the cores over the workers, at least one. A job's
   // numerics.threads 0 takes the budget, a larger request is held to it (the step's threads

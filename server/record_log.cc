@@ -174,6 +174,25 @@ Status RecordLog::sync() {
   return {};
 }
 
+Status RecordLog::truncate(std::size_t records) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ < 0) return Error{ErrorCode::kIo, "log not open: " + path_, ""};
+  if (records >= offsets_.size() && damage_.empty()) return {};
+  records = std::min(records, offsets_.size());
+  // the end of the last record kept: a damaged stretch after it goes too
+  std::uint64_t cut = 0;
+  if (records > 0) {
+    std::uint32_t len = 0;
+    if (!read_exact(fd_, &len, 4, offsets_[records - 1])) return io_error("cannot read", path_);
+    cut = offsets_[records - 1] + 8 + len;
+  }
+  if (::ftruncate(fd_, static_cast<off_t>(cut)) != 0) return io_error("cannot truncate", path_);
+  if (records < offsets_.size()) offsets_.resize(records);
+  end_ = cut;
+  std::erase_if(damage_, [&](const LogDamage& d) { return d.offset >= cut; });
+  return {};
+}
+
 std::size_t RecordLog::size() const {
   std::lock_guard<std::mutex> lock(mu_);
   return offsets_.size();

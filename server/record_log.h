@@ -36,6 +36,9 @@ class RecordLog {
   const std::vector<LogDamage>& damage() const { return damage_; }
   Status append(const std::string& payload);  // write(2) now; durable on the next sync()
   Status sync();                              // fdatasync
+  // The writer drops every record from `records` on (a resumed job whose log holds damage past
+  // its checkpoint regenerates them). Readers never truncate.
+  Status truncate(std::size_t records);
   void close();
 
   std::size_t size() const;  // records

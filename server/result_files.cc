@@ -2,6 +2,8 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -97,7 +99,13 @@ std::string summary_json(const v1::Summary& s) {
   opt.always_print_primitive_fields = true;
   std::string out;
   (void)google::protobuf::util::MessageToJsonString(s, &out, opt);
-  return out;
+  // The file is the case's answer, the same bytes for every run of it: the wall time (the one
+  // figure that is not) stays in the job record.
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(out, nullptr, false);
+  if (j.is_discarded()) return out;
+  j.erase("wall_s");
+  if (j.contains("ensemble_sd") && j["ensemble_sd"].is_object()) j["ensemble_sd"].erase("wall_s");
+  return j.dump(2) + "\n";
 }
 
 Result<std::vector<std::string>> write_snapshot_vtp(const std::string& dir, int index,

@@ -18,6 +18,7 @@ std::string members_csv(const std::vector<v1::LoadSample>& samples,
                         const std::vector<v1::MemberInfo>& members);
 // Mean and standard deviation over ensemble members, sample by sample (same sample times).
 std::string band_csv(const std::vector<v1::LoadSample>& samples, int members);
+// summary.json: the Summary as proto3 JSON (proto field names, every field), without wall_s.
 std::string summary_json(const v1::Summary& s);
 
 // One snapshot as two VTK XML PolyData files (boulders as points with radius and velocity; the

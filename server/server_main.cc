@@ -52,12 +52,20 @@ int main(int argc, char** argv) {
   app.add_option("--keep-days", c.limits.keep_days,
                  "finished jobs older than this are removed (0: never)")
       ->capture_default_str();
+  bool no_resume = false;
+  app.add_flag("--no-resume", no_resume,
+               "jobs running when the server stopped stay INTERRUPTED (default: they go on from "
+               "their checkpoint)");
+  app.add_option("--max-crashes", c.limits.max_crashes,
+                 "a job running at more crashes than this is not resumed by itself")
+      ->capture_default_str();
   app.add_option("--tls-cert", c.tls_cert_file, "PEM certificate (with --tls-key)");
   app.add_option("--tls-key", c.tls_key_file, "PEM private key");
   app.add_option("--token-file", c.token_file, "file holding the bearer token clients must send");
   app.add_flag("--insecure", c.insecure, "allow a non-loopback address without TLS and a token");
   CLI11_PARSE(app, argc, argv);
   c.limits.max_wall_s = max_wall_h * 3600.0;
+  c.limits.resume_on_start = !no_resume;
 
   // logs on stderr, structured enough to grep: time, level, message
   spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem-server"));

@@ -49,6 +49,9 @@ Status check_listen(const ServerConfig& c) {
   if (c.max_streams_per_client < 1 || c.max_streams_per_client > c.max_streams)
     return Error::invalid("--max-streams-per-client", "must be in [1, --max-streams], got " +
                                                           std::to_string(c.max_streams_per_client));
+  if (c.limits.max_crashes < 0 || c.limits.max_crashes > 1000)
+    return Error::invalid("--max-crashes",
+                          "must be in [0, 1000], got " + std::to_string(c.limits.max_crashes));
   if (c.limits.keep_days < 0 || !std::isfinite(c.limits.keep_days))
     return Error::invalid("--keep-days", "must be >= 0 (0: keep forever)");
   if (c.limits.cores < 0 || c.limits.cores > 4096)
@@ -132,11 +135,11 @@ void ServerRuntime::shutdown() {
   if (down_) return;
   down_ = true;
   if (service_) service_->shutdown();
-  if (server_) {
-    server_->GetHealthCheckService()->SetServingStatus(false);
-    server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
-  }
+  if (server_) server_->GetHealthCheckService()->SetServingStatus(false);
+  // The running jobs first: each stops at its next step and is checkpointed there, so that what
+  // a stop costs is one step, not the calls' grace period of simulation thrown away.
   if (jobs_) jobs_->stop();
+  if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
 }
 
 ServerRuntime::~ServerRuntime() {

@@ -181,27 +181,41 @@ grpc::Status SimulationService::ListJobs(grpc::ServerContext* ctx, const v1::Lis
   return grpc::Status::OK;
 }
 
-grpc::Status SimulationService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
-                                          v1::Job* resp) {
+template <class Act, class Out>
+grpc::Status SimulationService::on_job(grpc::ServerContext* ctx, const std::string& id, Act&& act,
+                                       Out* resp) {
   if (auto st = authorize(ctx); !st.ok()) return st;
   grpc::Status st;
-  if (!job_or(req->id(), &st)) return st;
-  auto j = jobs_.cancel(req->id());
-  if (!j) return to_grpc_status(j.error());
-  *resp = *j;
+  if (!job_or(id, &st)) return st;
+  auto r = act();
+  if (!r) return to_grpc_status(r.error());
+  *resp = std::move(*r);
   return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
+                                          v1::Job* resp) {
+  return on_job(
+      ctx, req->id(), [&] { return jobs_.cancel(req->id()); }, resp);
+}
+
+grpc::Status SimulationService::ResumeJob(grpc::ServerContext* ctx, const v1::ResumeJobRequest* req,
+                                          v1::Job* resp) {
+  return on_job(
+      ctx, req->id(), [&] { return jobs_.resume(req->id()); }, resp);
 }
 
 grpc::Status SimulationService::DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,
                                           v1::DeleteJobResponse* resp) {
-  if (auto st = authorize(ctx); !st.ok()) return st;
-  grpc::Status st;
-  if (!job_or(req->id(), &st)) return st;
-  auto freed = jobs_.remove(req->id());
-  if (!freed) return to_grpc_status(freed.error());
-  resp->set_id(req->id());
-  resp->set_freed_bytes(static_cast<std::int64_t>(*freed));
-  return grpc::Status::OK;
+  auto act = [&]() -> Result<v1::DeleteJobResponse> {
+    auto freed = jobs_.remove(req->id());
+    if (!freed) return freed.error();
+    v1::DeleteJobResponse r;
+    r.set_id(req->id());
+    r.set_freed_bytes(static_cast<std::int64_t>(*freed));
+    return r;
+  };
+  return on_job(ctx, req->id(), act, resp);
 }
 
 grpc::Status SimulationService::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,

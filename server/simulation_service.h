@@ -41,6 +41,7 @@ class SimulationService final : public v1::Simulation::Service {
   grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest*, v1::Job*) override;
   grpc::Status DeleteJob(grpc::ServerContext*, const v1::DeleteJobRequest*,
                          v1::DeleteJobResponse*) override;
+  grpc::Status ResumeJob(grpc::ServerContext*, const v1::ResumeJobRequest*, v1::Job*) override;
   grpc::Status WatchJob(grpc::ServerContext*, const v1::WatchJobRequest*,
                         grpc::ServerWriter<v1::JobEvent>*) override;
   grpc::Status StreamLoads(grpc::ServerContext*, const v1::StreamLoadsRequest*,
@@ -53,6 +54,10 @@ class SimulationService final : public v1::Simulation::Service {
  private:
   grpc::Status authorize(grpc::ServerContext* ctx) const;
   std::shared_ptr<JobEntry> job_or(const std::string& id, grpc::Status* st);
+  // A call on one job: authorised, the id well formed and known, then `act` (which returns the
+  // manager's Result) answered into *resp.
+  template <class Act, class Out>
+  grpc::Status on_job(grpc::ServerContext* ctx, const std::string& id, Act&& act, Out* resp);
   class StreamSlot;
   friend class StreamSlot;
   // A stream's place in the budget, or RESOURCE_EXHAUSTED.

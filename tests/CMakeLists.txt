@@ -56,25 +56,18 @@ if(SABODEM_BUILD_SERVER)
     SOURCES unit/server_unit_test.cc
     LIBS sabodem_server_lib)
   target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  sabodem_test(service_tests service
-    SOURCES service/service_test.cc
-    LIBS sabodem_proto gRPC::grpc++)
-  target_compile_definitions(service_tests PRIVATE
-    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
-  add_dependencies(service_tests sabodem-server)
-  sabodem_test(reliability_tests service
-    SOURCES service/reliability_test.cc
-    LIBS sabodem_proto gRPC::grpc++)
-  target_compile_definitions(reliability_tests PRIVATE
-    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
-  add_dependencies(reliability_tests sabodem-server)
+  # A test of the service against a real sabodem-server process (tests/support/service_fixture.h).
+  function(sabodem_server_test name label source)
+    sabodem_test(${name} ${label} SOURCES ${source} LIBS sabodem_proto gRPC::grpc++)
+    target_compile_definitions(${name} PRIVATE
+      SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
+    add_dependencies(${name} sabodem-server)
+  endfunction()
+  sabodem_server_test(service_tests service service/service_test.cc)
+  sabodem_server_test(reliability_tests service service/reliability_test.cc)
+  sabodem_server_test(resume_tests service service/resume_test.cc)
   # label soak: 50 kill -9 and restarts, ~3 min; in the default run
-  sabodem_test(soak_tests soak
-    SOURCES service/soak_test.cc
-    LIBS sabodem_proto gRPC::grpc++)
-  target_compile_definitions(soak_tests PRIVATE
-    SABODEM_SERVER_BINARY="$<TARGET_FILE:sabodem-server>")
-  add_dependencies(soak_tests sabodem-server)
+  sabodem_server_test(soak_tests soak service/soak_test.cc)
 endif()
 
 # Python tests run with Debian's interpreter (its python3-grpcio and python3-vtk9), whatever

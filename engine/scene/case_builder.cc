@@ -202,6 +202,9 @@ std::vector<Error> validate_case(const CaseSettings& c) {
          "output.sample_interval_s", "must be in (0, output.end_time_s]", o.sample_interval_s);
   v.need(o.snapshot_interval_s >= 0.0 && o.snapshot_interval_s <= 3600.0,
          "output.snapshot_interval_s", "must be 0 (none) or in (0, 3600]", o.snapshot_interval_s);
+  v.need(o.checkpoint_interval_s >= 0.0 && o.checkpoint_interval_s <= 3600.0,
+         "output.checkpoint_interval_s", "must be 0 (none) or in (0, 3600]",
+         o.checkpoint_interval_s);
   if (o.sample_interval_s > 0.0 && o.end_time_s / o.sample_interval_s > 1e7)
     v.errors.push_back(
         Error::invalid("output.sample_interval_s", "would give more than 1e7 samples"));

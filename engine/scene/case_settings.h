@@ -65,6 +65,7 @@ struct OutputSettings {
   double end_time_s = 7.0;
   double sample_interval_s = 0.005;
   double snapshot_interval_s = 0.1;  // 0: no snapshots
+  double checkpoint_interval_s = 1.0;  // simulated time between checkpoints; 0: none
 };
 
 // Design-guideline loads to compare against (paper Section 4.4).

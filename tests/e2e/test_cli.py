@@ -55,10 +55,7 @@ class Cli(unittest.TestCase):
         for f in ("loads.csv", "members.csv", "summary.json"):
             a = open(f"{self.tmp}/local/{f}", "rb").read()
             b = open(f"{self.tmp}/remote/{f}", "rb").read()
-            if f == "summary.json":  # wall time differs, everything else must not
-                a, b = json.loads(a), json.loads(b)
-                a.pop("wall_s"), b.pop("wall_s")
-            self.assertEqual(a, b, f)
+            self.assertEqual(a, b, f)  # summary.json too: it holds no wall time
         self.assertIn("plot loads.png", out)
 
     def test_every_exit_code(self):

@@ -285,10 +285,12 @@ TEST_F(Reliability, StateThatCannotBeWrittenIsRetriedAndAnInterruptedJobCountsFr
   connect();
   EXPECT_EQ(get(job.id()).state(), v1::CANCELLED) << "the retried state did not land";
 
-  // killed mid-run: the counts come from what the logs hold
+  // killed mid-run, and not resumed (--no-resume): the counts come from what the logs hold
   ASSERT_TRUE(submit(small_case(30.0), &job).ok());
   wait_for(job.id(), [](const v1::Job& j) { return j.progress().load_samples() > 40; });
   server_->kill(SIGKILL);
+  server_ = std::make_unique<ServerProcess>(server_binary(), dir_,
+                                            std::vector<std::string>{"--no-resume"});
   ASSERT_TRUE(server_->start());
   connect();
   const v1::Job j = get(job.id());

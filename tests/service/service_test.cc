@@ -60,8 +60,11 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), samples.size() + 1);
   for (const char* key : {"front_arrival_s", "load_at_front_plus_1s_n", "peak_load_n",
                           "plateau_load_n", "plateau_by_method_n", "design_load_n", "design_ratio",
-                          "trapped_boulders", "passed_boulders", "dt_s", "steps", "wall_s"})
+                          "trapped_boulders", "passed_boulders", "dt_s", "steps"})
     EXPECT_NE(files["summary.json"].find(std::string("\"") + key + "\""), std::string::npos) << key;
+  // the file is the case's answer alone: the wall time is in the job record, not in it
+  EXPECT_EQ(files["summary.json"].find("wall_s"), std::string::npos);
+  EXPECT_GT(done.summary().wall_s(), 0.0);
   EXPECT_GT(done.summary().peak_load_n(), 0.0);
 }
 
@@ -228,13 +231,14 @@ TEST_F(Service, BadCasesGetInvalidArgumentWithTheFieldPathAndTheServerKeepsServi
   EXPECT_EQ(list.jobs_size(), 1);  // no bad case became a job
 }
 
-TEST_F(Service, KillNineKeepsFinishedResultsAndMarksTheRunningJobInterrupted) {
+TEST_F(Service, KillNineKeepsFinishedResultsAndResumesTheRunningJob) {
   v1::Job done, running;
   ASSERT_TRUE(submit(small_case(0.2), &done).ok());
   ASSERT_EQ(wait_for(done.id(), final).state(), v1::SUCCEEDED);
   const auto before = download(done.id());
   ASSERT_TRUE(submit(small_case(30.0), &running).ok());
   wait_for(running.id(), [](const v1::Job& j) { return j.progress().load_samples() > 30; });
+  const auto before_kill = stream(running.id(), 0, 30);
   server_->kill(SIGKILL);
   ASSERT_TRUE(server_->start());
   connect();
@@ -246,14 +250,24 @@ TEST_F(Service, KillNineKeepsFinishedResultsAndMarksTheRunningJobInterrupted) {
   EXPECT_EQ(list.jobs(0).id(), done.id());
   EXPECT_EQ(list.jobs(0).state(), v1::SUCCEEDED);
   EXPECT_EQ(list.jobs(1).id(), running.id());
-  EXPECT_EQ(list.jobs(1).state(), v1::INTERRUPTED);
+  // taken up again by itself (from its start: 30 s of simulated time, no checkpoint yet)
+  EXPECT_TRUE(list.jobs(1).state() == v1::QUEUED || list.jobs(1).state() == v1::RUNNING)
+      << v1::JobState_Name(list.jobs(1).state());
+  EXPECT_EQ(list.jobs(1).resumes(), 1);
+  EXPECT_EQ(list.jobs(1).crashes(), 1);
   // finished results: byte-identical
   EXPECT_EQ(download(done.id()), before);
-  // what the killed job stored is still there, in order
-  const auto samples = stream(running.id(), 0);
-  ASSERT_GT(samples.size(), 30u);
+  // what the killed job stored is still there, in order, and the same
+  const auto samples = stream(running.id(), 0, 60);
+  ASSERT_GE(samples.size(), 60u);
   for (std::size_t i = 0; i < samples.size(); ++i)
     ASSERT_EQ(samples[i].seq(), static_cast<std::int64_t>(i));
+  for (std::size_t i = 0; i < before_kill.size(); ++i)
+    ASSERT_EQ(samples[i].SerializeAsString(), before_kill[i].SerializeAsString()) << i;
+  v1::CancelJobRequest cr;
+  cr.set_id(running.id());
+  v1::Job cj;
+  EXPECT_TRUE(stub_->CancelJob(ctx().get(), cr, &cj).ok());
 }
 
 TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {

@@ -8,8 +8,8 @@
 #include <chrono>
 #include <functional>
 #include <map>
-#include <set>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -26,8 +26,10 @@ inline std::string server_binary() {
   return SABODEM_SERVER_BINARY;
 }
 
-// A quick case: a coarse default dam, a few dozen boulders thrown at it, no water.
-inline std::string small_case(double end_time_s, int boulders = 30, const std::string& extra = "") {
+// A quick case: a coarse default dam, a few dozen boulders thrown at it, no water (unless
+// `extra` says otherwise). checkpoint_s >= 0: output.checkpoint_interval_s.
+inline std::string small_case(double end_time_s, int boulders = 30, const std::string& extra = "",
+                              double checkpoint_s = -1.0) {
   std::ostringstream os;
   os << R"({"name": "small", "seed": 3,
   "flume": {"length_m": 1.4, "wall_height_m": 0.4},
@@ -36,8 +38,9 @@ inline std::string small_case(double end_time_s, int boulders = 30, const std::s
      << boulders << R"(, "release_distance_m": 0.4, "initial_velocity_mps": 2.0},
   "flow": {"enabled": false},
   "output": {"end_time_s": )"
-     << end_time_s << R"(, "sample_interval_s": 0.002, "snapshot_interval_s": 0.05})" << extra
-     << "}";
+     << end_time_s << R"(, "sample_interval_s": 0.002, "snapshot_interval_s": 0.05)";
+  if (checkpoint_s >= 0.0) os << R"(, "checkpoint_interval_s": )" << checkpoint_s;
+  os << "}" << extra << "}";
   return os.str();
 }
 

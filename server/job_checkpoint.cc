@@ -1,0 +1,104 @@
+#include "server/job_checkpoint.h"
+
+#include <cstring>
+
+#include "engine/core/state_archive.h"
+#include "server/record_log.h"
+
+#ifndef SABODEM_VERSION
+#define SABODEM_VERSION "unknown"
+#endif
+
+namespace sabodem::server {
+namespace {
+
+constexpr char kMagic[] = "sabodem checkpoint 1\n";
+constexpr std::size_t kMagicSize = sizeof(kMagic) - 1;
+
+Error refused(const std::string& why) {
+  return Error{ErrorCode::kInvalidArgument, "checkpoint: " + why, "checkpoint"};
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+std::string checkpoint_fingerprint(const std::string& submitted_case) {
+  // the build: the version, the compiler and the layout of the values the engine copies
+  std::string f = std::string("sabodem ") + SABODEM_VERSION + "; " + __VERSION__ + "; sizes " +
+                  std::to_string(sizeof(void*)) + "/" + std::to_string(sizeof(long double)) + "/" +
+                  std::to_string(sizeof(LoadSummary)) + "; case ";
+  f += std::to_string(submitted_case.size()) + ":" + std::to_string(fnv1a(submitted_case));
+  return f;
+}
+
+std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerprint) {
+  ArchiveWriter w;
+  w.put(fingerprint);
+  w.put(c.member);
+  w.put<std::uint64_t>(c.done.size());
+  for (const MemberResult& m : c.done) {
+    w.put(m.summary);
+    w.put(m.trapped);
+    w.put(m.passed);
+    w.put(m.steps);
+  }
+  w.put(c.load_records);
+  w.put(c.snapshot_records);
+  w.put(c.sim_time_s);
+  w.put(c.step);
+  w.put(c.history);
+  w.put(c.world);
+  std::string out(kMagic, kMagicSize);
+  out += w.data();
+  const std::uint32_t crc = crc32(out.data(), out.size());
+  out.append(reinterpret_cast<const char*>(&crc), sizeof(crc));
+  return out;
+}
+
+Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::string& fingerprint) {
+  if (bytes.size() < kMagicSize + 4 || bytes.compare(0, kMagicSize, kMagic) != 0)
+    return refused("not a sabodem checkpoint of this format");
+  std::uint32_t crc = 0;
+  std::memcpy(&crc, bytes.data() + bytes.size() - 4, 4);
+  if (crc32(bytes.data(), bytes.size() - 4) != crc)
+    return refused("checksum mismatch (damaged or cut short)");
+  ArchiveReader r(bytes.data() + kMagicSize, bytes.size() - kMagicSize - 4);
+  JobCheckpoint c;
+  std::string f;
+  if (Status s = r.get(f, "the fingerprint"); !s) return s.error();
+  if (f != fingerprint)
+    return refused("written by another build or for another case (" + f.substr(0, 200) + ")");
+  std::uint64_t done = 0;
+  Status st = r.get(c.member, "the member");
+  if (st) st = r.get(done, "the finished members");
+  if (st && (c.member < 0 || done != static_cast<std::uint64_t>(c.member)))
+    return refused("member " + std::to_string(c.member) + " with " + std::to_string(done) +
+                   " finished before it");
+  for (std::uint64_t k = 0; st && k < done; ++k) {
+    MemberResult m;
+    st = r.get(m.summary, "a member's summary");
+    if (st) st = r.get(m.trapped, "a member's trapped count");
+    if (st) st = r.get(m.passed, "a member's passed count");
+    if (st) st = r.get(m.steps, "a member's steps");
+    c.done.push_back(m);
+  }
+  if (st) st = r.get(c.load_records, "the load record count");
+  if (st) st = r.get(c.snapshot_records, "the snapshot record count");
+  if (st) st = r.get(c.sim_time_s, "the simulated time");
+  if (st) st = r.get(c.step, "the step");
+  if (st) st = r.get(c.history, "the load history");
+  if (st) st = r.get(c.world, "the engine state");
+  if (!st) return st.error();
+  if (!r.done()) return refused("bytes after the end");
+  return c;
+}
+
+}  // namespace sabodem::server

@@ -213,6 +213,8 @@ class JobObserver : public Observer {
       return;
     }
     checkpoint_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    ++checkpoints;
+    checkpoint_bytes = bytes.size();
     std::lock_guard<std::mutex> lock(e_->mu);
     v1::CheckpointInfo* info = e_->job.mutable_checkpoint();
     info->set_ensemble_member(member_);
@@ -229,7 +231,10 @@ class JobObserver : public Observer {
   std::size_t next_load() const { return next_load_; }
   std::size_t next_snapshot() const { return next_snapshot_; }
   LoadHistory history;
-  double checkpoint_s = 0.0;  // wall time spent writing checkpoints
+  // written so far, the wall time spent on them, the size of the last
+  int checkpoints = 0;
+  double checkpoint_s = 0.0;
+  std::size_t checkpoint_bytes = 0;
 
  private:
   // Appends a record, or, for one the log already holds (a resumed run passing what its first
@@ -306,6 +311,10 @@ Derived derive(const Scene& scene, const CaseSettings& c, int members) {
   d.samples = (std::floor(end / c.output.sample_interval_s) + 1) * members;
   // a snapshot at most every step, whatever the interval asks
   const double steps_one = std::ceil(end / dt);
+  d.checkpoints =
+      c.output.checkpoint_interval_s > 0.0
+          ? std::min(std::floor(end / c.output.checkpoint_interval_s), steps_one) * members
+          : 0.0;
   d.snapshots = c.output.snapshot_interval_s > 0.0
                     ? std::min(std::floor(end / c.output.snapshot_interval_s), steps_one) + 1
                     : 0.0;
@@ -341,6 +350,7 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
   est->set_steps(d.steps < 9e18 ? static_cast<std::int64_t>(d.steps) : -1);
   est->set_samples(d.samples < 9e18 ? static_cast<std::int64_t>(d.samples) : -1);
   est->set_snapshots(d.snapshots < 9e18 ? static_cast<std::int64_t>(d.snapshots) : -1);
+  est->set_checkpoints(d.checkpoints < 9e18 ? static_cast<std::int64_t>(d.checkpoints) : -1);
   est->set_stored_bytes(d.stored_bytes < 9e18 ? static_cast<std::int64_t>(d.stored_bytes) : -1);
   est->set_memory_bytes(static_cast<std::int64_t>(scene.info.memory_estimate_bytes));
   est->set_design_load_n(scene.info.design.sediment_load_n);
@@ -532,6 +542,8 @@ Plan JobManager::plan(const v1::Case& c) const {
            "raise numerics.time_step_s or lower output.end_time_s");
   too_many(d.snapshots, static_cast<double>(limits_.max_snapshots), "output.snapshot_interval_s",
            "snapshots", "raise output.snapshot_interval_s");
+  too_many(d.checkpoints, static_cast<double>(limits_.max_checkpoints),
+           "output.checkpoint_interval_s", "checkpoints", "raise output.checkpoint_interval_s");
   too_many(d.stored_bytes, static_cast<double>(limits_.max_output_bytes),
            c.output().has_snapshot_interval_s() ? "output.snapshot_interval_s"
                                                 : "output.sample_interval_s",
@@ -798,6 +810,7 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
     // a final job is never resumed: its checkpoint would only hold disk
     std::error_code ec;
     std::filesystem::remove(e->files->dir() + "/checkpoint.bin", ec);
+    e->job.clear_checkpoint();
   }
   save(*e);
   ++e->version;
@@ -995,6 +1008,10 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
                  " s, step " + std::to_string(w.dt()) + " s): nothing was simulated");
       return;
     }
+    if (obs.checkpoints > 0)
+      spdlog::info("job {} member {}: {} checkpoints of {:.2f} MiB, {:.3f} s writing them",
+                   e->job.id(), m, obs.checkpoints,
+                   static_cast<double>(obs.checkpoint_bytes) / (1 << 20), obs.checkpoint_s);
     MemberResult r;
     r.summary = obs.history.summary();
     count_boulders(w, s, r.trapped, r.passed);

@@ -31,7 +31,7 @@ void fill_estimate(const Scene& scene, const CaseSettings& c, int members, v1::R
 // The counts a run implies, in double so that an absurd case shows as a huge (or infinite)
 // number to refuse, never as a wrapped integer.
 struct Derived {
-  double steps = 0, samples = 0, snapshots = 0, stored_bytes = 0;
+  double steps = 0, samples = 0, snapshots = 0, stored_bytes = 0, checkpoints = 0;
 };
 Derived derive(const Scene& scene, const CaseSettings& c, int members);
 
@@ -42,6 +42,7 @@ struct ServerLimits {
   double max_wall_s = 24 * 3600.0;              // per job
   std::uint64_t max_output_bytes = 8ull << 30;  // stored samples and snapshots per job
   std::int64_t max_snapshots = 10000;           // snapshots per job
+  std::int64_t max_checkpoints = 10000;         // checkpoints per job (each costs ~ a step per body)
   std::uint64_t max_memory_bytes = 8ull << 30;  // the engine's estimate per job
   int cores = 0;  // cores the jobs share; 0: those this process may run on
   // retention of finished jobs (0: no limit): the newest keep_jobs, none older than keep_days

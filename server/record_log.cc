@@ -122,14 +122,33 @@ Status RecordLog::open(const std::string& path, bool writable) {
     // the largest seen, at least 4 KiB) and must not be empty, so that scanning garbage or a
     // zero-filled block stays linear and cannot invent records.
     const std::uint64_t cap = std::max<std::uint64_t>(4096, 2 * largest);
+    // Scanned in windows of 1 MiB read at once (a read per candidate byte made 4 MiB of damage
+    // cost 12 s); windows overlap by a header so that one across their edge is seen.
+    constexpr std::uint64_t kWindow = 1u << 20;
     std::uint64_t next = off + 1;
-    for (; next + 8 <= file_size; ++next) {
-      const char* ignored = "";
-      std::uint32_t len_at = 0;
-      if (!read_exact(fd_, &len_at, 4, next) || len_at == 0) continue;
-      if (record_at(next, cap, &ignored) >= 0) break;
+    bool found = false;
+    std::string win;
+    while (!found && next + 8 <= file_size) {
+      const std::uint64_t n = std::min<std::uint64_t>(kWindow, file_size - next);
+      win.resize(n);
+      if (!read_exact(fd_, win.data(), n, next)) break;
+      std::uint64_t k = 0;
+      for (; k + 8 <= n; ++k) {
+        std::uint32_t head[2];
+        std::memcpy(head, win.data() + k, 8);
+        const std::uint64_t size = head[0];
+        if (size == 0 || size > cap || next + k + 8 + size > file_size) continue;
+        const char* ignored = "";
+        const bool whole = k + 8 + size <= n ? crc32(win.data() + k + 8, size) == head[1]
+                                             : record_at(next + k, cap, &ignored) >= 0;
+        if (whole) {
+          found = true;
+          break;
+        }
+      }
+      next += found ? k : (n >= 8 ? n - 7 : n);
     }
-    if (next + 8 > file_size) next = file_size;
+    if (!found) next = file_size;
     const bool tail = next == file_size;
     if (tail && writable && std::string(why) != "a checksum mismatch") {
       // torn by a crash mid-write: never acknowledged; the writer goes on from the last whole

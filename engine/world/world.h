@@ -10,7 +10,7 @@
 //                  boulders near the structure, on the inner step (world/sub_cycler.h)
 //   4. integrate   leapfrog for the other boulders, beside the structure's loop
 //   5. observe     instability checks (NaN, energy budget, overlap)
-// Samples and snapshots are emitted by run() between steps.
+// Samples, snapshots and checkpoints (save_state) are emitted by run() between steps.
 #pragma once
 
 #include <atomic>

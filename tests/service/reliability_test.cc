@@ -91,6 +91,11 @@ TEST_F(Reliability, OutputIsBoundedAndTheEstimateMatchesWhatIsStored) {
                                  &job);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
   EXPECT_NE(st.error_message().find("snapshots"), std::string::npos) << st.error_message();
+  // a checkpoint every step is refused the same way, naming the field
+  const grpc::Status ck = submit(small_case(5.0, 30, "", 1e-9), &job);
+  EXPECT_EQ(ck.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << ck.error_message();
+  EXPECT_NE(ck.error_message().find("output.checkpoint_interval_s"), std::string::npos)
+      << ck.error_message();
   // an accepted case: stored bytes within a factor 1.5 of the estimate
   ASSERT_TRUE(submit(small_case(0.4), &job).ok());
   const v1::Job done = wait_for(job.id(), final);

@@ -2,7 +2,10 @@
 // mapping gives defaults for absent fields, keeps present zeros, and round-trips; the shipped
 // case files are valid, and the ensemble case is the paper's case with members.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <chrono>
+#include <cstdio>
 
 #include <filesystem>
 #include <fstream>
@@ -96,6 +99,71 @@ TEST(RecordLog, GarbageAndZeroFilledBlocksInventNoRecords) {
   EXPECT_LE(log.size(), 4096u / 8u);
   EXPECT_FALSE(log.damage().empty());
   EXPECT_EQ(std::filesystem::file_size(path), 8192u);
+}
+
+// Megabytes of damage (a clobbered extent) cost one read per window, not per byte, and the whole
+// records after it are found wherever the damage ends - also right across a window's edge.
+TEST(RecordLog, RecordsAfterMegabytesOfDamageAreFoundAcrossWindowEdges) {
+  for (std::size_t damage : {std::size_t{4} << 20, (std::size_t{1} << 20) - 3}) {
+    const std::string dir = temp_dir("log"), path = dir + "/big.log";
+    auto records = [&](const std::string& name, const std::string& prefix) {
+      RecordLog log;
+      EXPECT_TRUE(log.open(dir + "/" + name, true).ok());
+      for (int i = 0; i < 5; ++i) EXPECT_TRUE(log.append(prefix + std::to_string(i)).ok());
+      log.close();
+      std::ifstream in(dir + "/" + name, std::ios::binary);
+      return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    };
+    {  // 5 records, the damage, 5 records
+      std::ofstream f(path, std::ios::binary);
+      f << records("a.log", "before ");
+      std::uint64_t x = 88172645463325252ull;  // xorshift: garbage that is not zeros
+      for (std::size_t i = 0; i < damage; ++i) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        f.put(static_cast<char>(x));
+      }
+      f << records("b.log", "after ");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    RecordLog log;
+    ASSERT_TRUE(log.open(path, false).ok());
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%zu bytes of damage scanned in %.3f s\n", damage, s);
+    ASSERT_EQ(log.size(), 10u);
+    auto recs = log.read(5, 5);
+    ASSERT_TRUE(recs.ok());
+    EXPECT_EQ((*recs)[0], "after 0");
+    EXPECT_EQ((*recs)[4], "after 4");
+    ASSERT_EQ(log.damage().size(), 1u);
+    EXPECT_EQ(log.damage()[0].bytes, damage);
+  }
+}
+
+TEST(RecordLog, TheWriterTruncatesToARecordCountDamageIncluded) {
+  const std::string path = temp_dir("log") + "/t.log";
+  {
+    RecordLog log;
+    ASSERT_TRUE(log.open(path, true).ok());
+    for (int i = 0; i < 10; ++i) ASSERT_TRUE(log.append(std::string(50, 'a' + i)).ok());
+  }
+  {  // damage in record 7
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(7 * 58 + 20);
+    f.put('#');
+  }
+  RecordLog log;
+  ASSERT_TRUE(log.open(path, true).ok());
+  ASSERT_EQ(log.damage().size(), 1u);
+  ASSERT_TRUE(log.truncate(6).ok());
+  EXPECT_EQ(log.size(), 6u);
+  EXPECT_TRUE(log.damage().empty());
+  EXPECT_EQ(std::filesystem::file_size(path), 6u * 58u);
+  ASSERT_TRUE(log.append("again").ok());
+  ASSERT_TRUE(log.truncate(0).ok());
+  EXPECT_EQ(std::filesystem::file_size(path), 0u);
+  RecordLog view;
+  ASSERT_TRUE(view.open(path, false).ok());
+  EXPECT_EQ(view.size(), 0u);
 }
 
 TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {

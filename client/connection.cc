@@ -47,6 +47,10 @@ bool Connection::open(std::string* error) {
     c.listen = "";  // no socket: only the in-process channel
     c.data_dir = options_.data_dir.empty() ? default_data_dir() : options_.data_dir;
     c.workers = options_.workers;
+    // A server that lives as long as one command must not take up the jobs an earlier command
+    // left behind (`sabodem list` would run them while it lists): they stay INTERRUPTED until
+    // `sabodem resume` asks for one.
+    c.limits.resume_on_start = false;
     local_ = std::make_unique<server::ServerRuntime>();
     if (Status st = local_->start(c); !st) {
       *error = "cannot start the in-process server: " + st.error().to_string();

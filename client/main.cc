@@ -485,7 +485,7 @@ int cmd_cancel(Connection& c, const std::string& id) {
   return kOk;
 }
 
-int cmd_resume(Connection& c, const std::string& id) {
+int cmd_resume(Connection& c, const Globals& g, const std::string& id, const std::string& out) {
   v1::ResumeJobRequest req;
   req.set_id(id);
   v1::Job job;
@@ -499,7 +499,11 @@ int cmd_resume(Connection& c, const std::string& id) {
   else
     std::printf("%s: %s, runs from its start (no checkpoint)\n", id.c_str(),
                 v1::JobState_Name(job.state()).c_str());
-  return kOk;
+  if (!c.in_process()) return kOk;
+  // the in-process server runs the job only while this command does: as `run` does
+  const int rc = watch(c, g, id, OnInterrupt::kCancel);
+  if (rc != kOk) return rc;
+  return fetch(c, g, id, out);
 }
 
 int cmd_delete(Connection& c, const std::string& id) {
@@ -548,6 +552,8 @@ int main(int argc, char** argv) {
   auto* resume_cmd = app.add_subcommand(
       "resume", "queue an INTERRUPTED job again: it goes on from its checkpoint");
   resume_cmd->add_option("job", job_id, "job id")->required();
+  resume_cmd->add_option("--out", out_dir,
+                         "without --server: results folder (default results/<job>)");
   auto* delete_cmd = app.add_subcommand("delete", "delete a finished job and its stored files");
   delete_cmd->add_option("job", job_id, "job id")->required();
   auto* fetch_cmd = app.add_subcommand("fetch", "download a job's results folder");
@@ -577,7 +583,7 @@ int main(int argc, char** argv) {
   if (*list_cmd) return cmd_list(conn, g);
   if (*cancel_cmd) return cmd_cancel(conn, job_id);
   if (*delete_cmd) return cmd_delete(conn, job_id);
-  if (*resume_cmd) return cmd_resume(conn, job_id);
+  if (*resume_cmd) return cmd_resume(conn, g, job_id, out_dir);
   if (*fetch_cmd) return fetch(conn, g, job_id, out_dir);
   if (*watch_cmd) return watch(conn, g, job_id, OnInterrupt::kDetach);
   if (*submit_cmd) {

@@ -223,6 +223,9 @@ class JobObserver : public Observer {
     info->set_bytes(static_cast<std::int64_t>(bytes.size()));
     *info->mutable_written() = now_ts();
     info->set_load_samples(static_cast<std::int64_t>(next_load_));
+    // the record says where the job would go on from, also after a crash
+    if (Status s = e_->files->save_job(e_->job); !s)
+      spdlog::warn("job {}: checkpoint written, job.pb not: {}", e_->job.id(), s.error().message);
     ++e_->version;
   }
 
@@ -464,9 +467,11 @@ Status JobManager::start() {
           e->job.set_state(v1::INTERRUPTED);
           e->job.set_error(
               !limits_.resume_on_start
-                  ? "the server stopped while the job ran (ResumeJob runs it on)"
+                  ? "the server stopped while the job ran (ResumeJob, or sabodem resume, runs it "
+                    "on)"
                   : "the server stopped unexpectedly " + std::to_string(e->job.crashes()) +
-                        " times while the job ran: not resumed by itself (ResumeJob runs it on)");
+                        " times while the job ran: not resumed by itself (ResumeJob, or sabodem "
+                        "resume, runs it on)");
           if (!e->job.has_finished()) *e->job.mutable_finished() = now_ts();
         }
       }

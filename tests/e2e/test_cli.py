@@ -111,9 +111,12 @@ class Cli(unittest.TestCase):
         srv.stop(signal.SIGKILL)   # the server dies under the watcher ...
         time.sleep(1.0)
         srv.start()                # ... and comes back on the same data
-        out, err = watch.communicate(timeout=60)
-        self.assertEqual(watch.returncode, 6, err)  # it reconnected and saw the job interrupted
-        self.assertIn("interrupted", err)
+        out, err = watch.communicate(timeout=120)
+        # it reconnected, and the job went on from its checkpoint to the end
+        self.assertEqual(watch.returncode, 0, err)
+        self.assertIn("SUCCEEDED", err)
+        rc, status, _ = cli("status", job, server=srv.address)
+        self.assertIn("resumed 1 time (1 after a crash)", status)
         srv.stop()
 
     def test_results_open_in_paraview_and_the_plot_is_an_image(self):

@@ -21,7 +21,9 @@ option(SABODEM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs Clang)" OF
 
 # Warnings are kept at zero with -Wall -Wextra on our own targets only (generated protobuf code is
 # compiled without them, it is not ours to fix).
-set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+# -Wshadow=local is GCC's spelling; Clang (the sanitizer and fuzz tree) says -Wshadow-uncaptured-local
+set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor
+  $<IF:$<CXX_COMPILER_ID:GNU>,-Wshadow=local,-Wshadow-uncaptured-local>)
 if(SABODEM_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -16,7 +16,8 @@ target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRP
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
 # the build a checkpoint names (server/job_checkpoint.h)
-target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_VERSION="${PROJECT_VERSION}"
+  SABODEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} native=${SABODEM_NATIVE} sanitize=${SABODEM_SANITIZE}")
 
 add_executable(sabodem-server server_main.cc)
 target_include_directories(sabodem-server PRIVATE ${CLI11_INCLUDE})

@@ -8,6 +8,9 @@
 #ifndef SABODEM_VERSION
 #define SABODEM_VERSION "unknown"
 #endif
+#ifndef SABODEM_BUILD_ID
+#define SABODEM_BUILD_ID "unknown"
+#endif
 
 namespace sabodem::server {
 namespace {
@@ -32,9 +35,10 @@ std::uint64_t fnv1a(const std::string& s) {
 
 std::string checkpoint_fingerprint(const std::string& submitted_case) {
   // the build: the version, the compiler and the layout of the values the engine copies
-  std::string f = std::string("sabodem ") + SABODEM_VERSION + "; " + __VERSION__ + "; sizes " +
-                  std::to_string(sizeof(void*)) + "/" + std::to_string(sizeof(long double)) + "/" +
-                  std::to_string(sizeof(LoadSummary)) + "; case ";
+  std::string f = std::string("sabodem ") + SABODEM_VERSION + "; " + SABODEM_BUILD_ID + "; " +
+                  __VERSION__ + "; sizes " + std::to_string(sizeof(void*)) + "/" +
+                  std::to_string(sizeof(long double)) + "/" + std::to_string(sizeof(LoadSummary)) +
+                  "; case ";
   f += std::to_string(submitted_case.size()) + ":" + std::to_string(fnv1a(submitted_case));
   return f;
 }
@@ -75,7 +79,10 @@ Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::str
   std::string f;
   if (Status s = r.get(f, "the fingerprint"); !s) return s.error();
   if (f != fingerprint)
-    return refused("written by another build or for another case (" + f.substr(0, 200) + ")");
+    return Error{
+        ErrorCode::kFailedPrecondition,
+        "checkpoint: written by another build or for another case (" + f.substr(0, 300) + ")",
+        "checkpoint"};
   std::uint64_t done = 0;
   Status st = r.get(c.member, "the member");
   if (st) st = r.get(done, "the finished members");

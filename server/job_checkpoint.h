@@ -39,8 +39,9 @@ struct JobCheckpoint {
 // The case (its deterministic bytes) and this build, as the checkpoint's header carries them.
 std::string checkpoint_fingerprint(const std::string& submitted_case);
 std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerprint);
-// Refused (kInvalidArgument, field "checkpoint"): another format, build or case, a checksum
-// mismatch, a truncated file.
+// Refused (field "checkpoint"): kFailedPrecondition when it names another build or case (its
+// records were written by that build: they cannot be compared), kInvalidArgument for another
+// format, a checksum mismatch, a truncated file.
 Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::string& fingerprint);
 
 }  // namespace sabodem::server

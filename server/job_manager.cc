@@ -444,7 +444,9 @@ Status JobManager::start() {
         e->settings = to_settings(*parsed, nullptr);
         e->settings.max_elements = limits_.max_elements;
         e->ensemble_members = parsed->ensemble().has_members() ? parsed->ensemble().members() : 1;
-      } else if (job.state() == v1::QUEUED || job.state() == v1::RUNNING) {
+      } else if (job.state() == v1::QUEUED || job.state() == v1::RUNNING ||
+                 job.state() == v1::INTERRUPTED) {
+        // nothing to run (or resume) it from
         e->job.set_state(v1::FAILED);
         e->job.set_error("stored case unreadable: " + parsed.error().to_string());
       }
@@ -682,6 +684,9 @@ Result<v1::Job> JobManager::resume(const std::string& id) {
   if (!e) return Error{ErrorCode::kNotFound, "no job " + id, "id"};
   std::lock_guard<std::mutex> lock(mu_);
   if (stopping_) return Error{ErrorCode::kFailedPrecondition, "the server is stopping", ""};
+  // deleted (DeleteJob, retention) since it was found
+  if (auto it = jobs_.find(id); it == jobs_.end() || it->second != e)
+    return Error{ErrorCode::kNotFound, "no job " + id, "id"};
   {
     std::lock_guard<std::mutex> job_lock(e->mu);
     if (e->job.state() != v1::INTERRUPTED)
@@ -811,13 +816,15 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
   if (auto l = e->files->loads_writer()) (void)l->sync();
   if (auto l = e->files->snapshots_writer()) (void)l->sync();
   e->files->close();  // a finished job holds no file descriptor
-  if (state != v1::INTERRUPTED) {
-    // a final job is never resumed: its checkpoint would only hold disk
+  const bool drop_checkpoint = state != v1::INTERRUPTED;
+  if (drop_checkpoint) e->job.clear_checkpoint();
+  save(*e);
+  if (drop_checkpoint) {
+    // a final job is never resumed: its checkpoint would only hold disk (removed once the final
+    // state is on disk, so that a crash in between still finds one to resume from)
     std::error_code ec;
     std::filesystem::remove(e->files->dir() + "/checkpoint.bin", ec);
-    e->job.clear_checkpoint();
   }
-  save(*e);
   ++e->version;
   e->changed.notify_all();
   spdlog::info("job {} {}{}{}", e->job.id(), v1::JobState_Name(state), error.empty() ? "" : ": ",
@@ -846,6 +853,10 @@ void JobManager::apply_core_budget(CaseSettings& s) const {
 
 void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   if (e->cancel) {
+    if (stopping_) {
+      std::lock_guard<std::mutex> lock(e->mu);
+      e->job.set_resume_on_start(limits_.resume_on_start);
+    }
     finish(e, stopping_ ? v1::INTERRUPTED : v1::CANCELLED, "cancelled before it started");
     return;
   }
@@ -880,6 +891,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   }
   target.done = &done;
   std::optional<JobCheckpoint> resume;
+  bool another_build = false;  // the stored records were written by another build
   const std::string ckpt_path = e->files->dir() + "/checkpoint.bin";
   if (std::filesystem::exists(ckpt_path)) {
     auto bytes = read_file(ckpt_path);
@@ -900,20 +912,26 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     } else {
       spdlog::warn("job {}: checkpoint not used ({}): the job runs from its start", e->job.id(),
                    c.error().message);
+      another_build = c.error().code == ErrorCode::kFailedPrecondition;
     }
   }
   // Records past the starting point are regenerated bit for bit and compared as they come. A
   // damaged log cannot be compared (its indices shift past the damage): the job then runs from
   // its start and writes that log anew, which repairs it - the run is deterministic, so nothing
   // a client has seen changes.
+  // Records another build wrote cannot be compared either (its bits may differ): they are
+  // replaced.
   const bool damaged = !loads_log->damage().empty() || !snaps_log->damage().empty();
-  if (damaged) {
-    spdlog::warn("job {}: its logs hold damage; it runs again from its start and rewrites them",
-                 e->job.id());
+  if (damaged || another_build) {
+    spdlog::warn("job {}: {}", e->job.id(),
+                 another_build ? "its records were written by another build; it runs again from "
+                                 "its start and replaces them"
+                               : "its logs hold damage; it runs again from its start and rewrites "
+                                 "them");
     resume.reset();
     for (auto [log, name] :
          {std::pair{loads_log.get(), "loads.log"}, {snaps_log.get(), "snapshots.log"}}) {
-      if (log->damage().empty()) continue;
+      if (log->damage().empty() && !another_build) continue;
       if (Status st = log->truncate(0); !st) {
         finish(e, v1::FAILED, st.error().to_string());
         return;
@@ -989,8 +1007,9 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     if (!st) {
       if (st.error().code == ErrorCode::kCancelled && stopping_) {
         // the server stops: the state of this very step is the checkpoint, and the job goes on
-        // from it when the server starts again
-        obs.checkpoint(w);
+        // from it when the server starts again (not before the first step: the member's start
+        // is its own checkpoint, and the one before stays)
+        if (w.steps() > 0) obs.checkpoint(w);
         {
           std::lock_guard<std::mutex> lock(e->mu);
           e->job.set_resume_on_start(limits_.resume_on_start);

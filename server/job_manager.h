@@ -147,7 +147,7 @@ class JobManager {
   std::vector<std::string> order_;                         // creation order
   std::map<std::string, std::string> by_request_;          // request id -> job id
   std::vector<std::thread> threads_;
-  bool stopping_ = false;
+  std::atomic<bool> stopping_{false};  // read by running jobs without mu_
 };
 
 }  // namespace sabodem::server

@@ -131,7 +131,8 @@ Status RecordLog::open(const std::string& path, bool writable) {
     while (!found && next + 8 <= file_size) {
       const std::uint64_t n = std::min<std::uint64_t>(kWindow, file_size - next);
       win.resize(n);
-      if (!read_exact(fd_, win.data(), n, next)) break;
+      // a read error is not the end of the file: a writer would cut good records after it
+      if (!read_exact(fd_, win.data(), n, next)) return io_error("cannot read", path);
       std::uint64_t k = 0;
       for (; k + 8 <= n; ++k) {
         std::uint32_t head[2];

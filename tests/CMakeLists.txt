@@ -66,6 +66,7 @@ if(SABODEM_BUILD_SERVER)
   sabodem_server_test(service_tests service service/service_test.cc)
   sabodem_server_test(reliability_tests service service/reliability_test.cc)
   sabodem_server_test(resume_tests service service/resume_test.cc)
+  target_link_libraries(resume_tests PRIVATE sabodem_server_lib)  # crc32, to forge a header
   # label soak: 50 kill -9 and restarts, ~3 min; in the default run
   sabodem_server_test(soak_tests soak service/soak_test.cc)
 endif()

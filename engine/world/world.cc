@@ -257,6 +257,7 @@ Status World::load_state(ArchiveReader& r) {
   removed_downstream_ = static_cast<std::size_t>(downstream);
   removed_other_ = static_cast<std::size_t>(other);
   split_work();
+  restored_ = true;
   return {};
 }
 
@@ -526,7 +527,7 @@ Status World::run(const RunOptions& o, Observer* obs) {
     if (sample_every > 0 && steps_ % sample_every == 0) obs->on_sample(sample());
     if (snapshot_every > 0 && steps_ % snapshot_every == 0) obs->on_snapshot(snapshot());
   };
-  if (steps_ == 0) emit();
+  if (steps_ == 0 && !restored_) emit();  // a restored world's observer has had that sample
   Status status;
   while (steps_ < end_step) {
     if (o.cancel && o.cancel->load(std::memory_order_relaxed)) {

@@ -205,6 +205,7 @@ class World {
   ContactStats structure_contacts_;
   std::unique_ptr<WorkerTeam> team_;
   bool prepared_ = false;
+  bool restored_ = false;  // load_state: the run goes on from a checkpoint
   bool rebuild_due_ = true;
   double time_ = 0.0;
   std::int64_t steps_ = 0;

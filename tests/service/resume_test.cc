@@ -6,9 +6,11 @@
 // being resumed by itself.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "server/record_log.h"
 #include "tests/support/service_fixture.h"
 
 namespace sabodem::testing {
@@ -147,6 +149,34 @@ TEST_F(Resume, ADamagedCheckpointOrLogIsSetAsideAndTheJobRunsFromItsStart) {
   const std::string log = server_log();
   EXPECT_NE(log.find("checkpoint not used (checkpoint: checksum mismatch"), std::string::npos);
   EXPECT_NE(log.find("its logs hold damage; it runs again from its start"), std::string::npos);
+}
+
+// After an upgrade the stored records may differ in their last bits from what this build
+// computes: a checkpoint of another build is refused and the job's records are replaced, never
+// compared (which would fail the job) and never mixed.
+TEST_F(Resume, ACheckpointOfAnotherBuildReplacesTheRecordsItCounted) {
+  const auto want = reference();
+  const v1::Job before = submit_and_wait_for_checkpoint(0, 0.2);
+  ASSERT_FALSE(final(before));
+  server_->kill(SIGKILL);
+  const std::string path = dir_ + "/jobs/" + before.id() + "/checkpoint.bin";
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const auto at = bytes.find("sabodem 0.");
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 8] = '9';  // "sabodem 9.x": another version, with a valid checksum
+  const std::uint32_t crc = server::crc32(bytes.data(), bytes.size() - 4);
+  std::memcpy(&bytes[bytes.size() - 4], &crc, 4);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  restart();
+  const v1::Job j = wait_for(before.id(), final);
+  ASSERT_EQ(j.state(), v1::SUCCEEDED) << j.error();
+  expect_same(download(j.id()), want);
+  EXPECT_NE(server_log().find("written by another build; it runs again from its start"),
+            std::string::npos);
 }
 
 TEST_F(Resume, AJobTheServerKeepsDyingUnderIsNotResumedForever) {

@@ -181,6 +181,29 @@ TEST(CheckpointTest, RunCallsTheObserverAtEachInterval) {
     EXPECT_EQ(obs.steps[k], 1000 * static_cast<std::int64_t>(k + 1));
 }
 
+// A world restored at step 0 does not emit step 0's sample again: its observer had it.
+TEST(CheckpointTest, ARunRestoredAtTheStartEmitsNoSecondFirstSample) {
+  struct Steps : Observer {
+    std::vector<std::int64_t> samples;
+    void on_sample(const Sample& s) override { samples.push_back(s.step); }
+  };
+  CaseSettings c = small_case();
+  auto a = build_case(c), b = build_case(c);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ArchiveWriter wr;
+  a->world->save_state(wr);
+  ArchiveReader rd(wr.data());
+  ASSERT_TRUE(b->world->load_state(rd).ok());
+  RunOptions o;
+  o.end_time_s = 100 * b->world->dt();
+  o.sample_interval_s = 10 * b->world->dt();
+  Steps obs;
+  ASSERT_TRUE(b->world->run(o, &obs).ok());
+  ASSERT_FALSE(obs.samples.empty());
+  EXPECT_EQ(obs.samples.front(), 10);
+  EXPECT_EQ(obs.samples.size(), 10u);
+}
+
 TEST(CheckpointTest, DamagedOrForeignCheckpointsAreRefusedWithAMessage) {
   CaseSettings c = small_case();
   auto scene = build_case(c);

@@ -36,6 +36,9 @@ if(SABODEM_SANITIZE)
   add_link_options(${SABODEM_SANITIZE_FLAGS})
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
@@ -50,6 +53,27 @@ if(SABODEM_BUILD_SERVER)
   add_subdirectory(server)
   add_subdirectory(client)
 endif()
+
+# ---- install: the binaries, the engine as a CMake package and pkg-config module, the API's
+# proto files and the shipped cases (docs/operations.md) ----
+install(EXPORT sabodemTargets NAMESPACE sabodem::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
+configure_package_config_file(cmake/sabodemConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/sabodemConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sabodemConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/sabodemConfig.cmake ${PROJECT_BINARY_DIR}/sabodemConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
+# relocatable: from lib/pkgconfig (or lib/<multiarch>/pkgconfig) up to the prefix
+file(RELATIVE_PATH SABODEM_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" SABODEM_PC_TO_PREFIX "${SABODEM_PC_TO_PREFIX}")
+configure_file(cmake/sabodem.pc.in ${PROJECT_BINARY_DIR}/sabodem.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/sabodem.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(DIRECTORY proto/sabodem DESTINATION ${CMAKE_INSTALL_DATADIR}/sabodem/proto
+  FILES_MATCHING PATTERN "*.proto")
+install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sabodem/cases
+  FILES_MATCHING PATTERN "*.json")
 
 if(SABODEM_BUILD_TESTS)
   enable_testing()

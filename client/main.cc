@@ -26,6 +26,7 @@
 #include "client/exit_codes.h"
 #include "client/live_view.h"
 #include "client/load_plot.h"
+#include "engine/core/version.h"
 
 namespace fs = std::filesystem;
 using namespace sabodem;
@@ -525,6 +526,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "sabodem: debris-flow loads on steel open Sabo dams (DEM), run locally or on a server"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("sabodem ") + sabodem::version() + " (" +
+                                        sabodem::git_revision() + ")");
   app.add_option("--server", g.conn.server, "HOST:PORT of a sabodem-server (or SABODEM_SERVER)");
   app.add_option("--data-dir", g.conn.data_dir, "in-process server's data (or SABODEM_DATA_DIR)");
   app.add_option("--token-file", g.conn.token_file, "bearer token file (or SABODEM_TOKEN)");

@@ -13,6 +13,8 @@ packages=(
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
+  # tests of the deployment: systemd-analyze verify / security on the service unit
+  systemd
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,6 +3,7 @@ add_library(sabodem_engine
   core/result.cc
   core/random.cc
   core/state_archive.cc
+  core/version.cc
   state/body_store.cc
   state/plane.cc
   state/structure.cc
@@ -32,7 +33,22 @@ add_library(sabodem_engine
   scene/boulder_feed.cc
 
 )
-target_include_directories(sabodem_engine PUBLIC ${PROJECT_SOURCE_DIR})
+# Headers include each other as "engine/...": the source tree when building, include/sabodem
+# (and include, for <sabodem/engine/...>) when installed.
+target_include_directories(sabodem_engine PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sabodem>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(sabodem_engine PROPERTIES EXPORT_NAME engine)
+# The build's identity (engine/core/version.h): the project version, and the git revision as of
+# configuring (a fresh configure, as CI and the README's first command do, takes the current one).
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=7
+  OUTPUT_VARIABLE SABODEM_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SABODEM_GIT_REVISION)
+  set(SABODEM_GIT_REVISION unknown)
+endif()
+set_property(SOURCE core/version.cc APPEND PROPERTY COMPILE_DEFINITIONS
+  SABODEM_VERSION="${PROJECT_VERSION}" SABODEM_GIT_REVISION="${SABODEM_GIT_REVISION}")
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(sabodem_engine PRIVATE ${SABODEM_WARNINGS})
 # sqrt() without the errno branch: the engine never reads errno, and the branch sits in every
@@ -43,3 +59,10 @@ target_compile_options(sabodem_engine PRIVATE -fno-math-errno)
 # and whatever instruction set a build targets.
 target_compile_options(sabodem_engine PRIVATE -ffp-contract=off)
 # Eigen's own assertions stay on in Debug only; Release is -O3 -DNDEBUG
+
+# The engine's API is its headers (no proto, no gRPC: those are the server's).
+install(TARGETS sabodem_engine EXPORT sabodemTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sabodem/engine
+  FILES_MATCHING PATTERN "*.h")

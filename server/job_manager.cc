@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "engine/core/version.h"
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
@@ -1128,6 +1129,8 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   summary.set_steps(steps);
   summary.set_wall_s(wall);
   summary.set_ensemble_members(members);
+  summary.set_sabodem_version(version());
+  summary.set_git_revision(git_revision());
 
   const std::string rdir = e->files->results_dir();
   std::vector<std::string> files;

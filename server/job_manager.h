@@ -121,6 +121,7 @@ class JobManager {
   // queue is full): it goes on from its checkpoint.
   Result<v1::Job> resume(const std::string& id);
   const ServerLimits& limits() const { return limits_; }
+  int workers() const { return workers_; }
   // Each running job's core budget: the cores over the workers, at least one. A job's
   // numerics.threads 0 takes the budget, a larger request is held to it (the step's threads
   // spin between phases: more threads than cores stall every step, and no result depends on

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <thread>
 
+#include "engine/core/version.h"
 #include "server/server_runtime.h"
 
 namespace {
@@ -20,6 +21,8 @@ int main(int argc, char** argv) {
   sabodem::server::ServerConfig c;
   double max_wall_h = c.limits.max_wall_s / 3600.0;
   CLI::App app{"sabodem-server: DEM simulations of debris flow loads on steel open Sabo dams"};
+  app.set_version_flag("--version", std::string("sabodem-server ") + sabodem::version() + " (" +
+                                        sabodem::git_revision() + ")");
   app.add_option("--listen", c.listen,
                  "HOST:PORT to listen on (loopback unless TLS+token or --insecure)")
       ->capture_default_str();

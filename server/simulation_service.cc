@@ -1,5 +1,7 @@
 #include "server/simulation_service.h"
 
+#include "engine/core/version.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -203,6 +205,29 @@ grpc::Status SimulationService::ResumeJob(grpc::ServerContext* ctx, const v1::Re
                                           v1::Job* resp) {
   return on_job(
       ctx, req->id(), [&] { return jobs_.resume(req->id()); }, resp);
+}
+
+grpc::Status SimulationService::GetServerInfo(grpc::ServerContext* ctx,
+                                              const v1::GetServerInfoRequest*,
+                                              v1::ServerInfo* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  const ServerLimits& l = jobs_.limits();
+  resp->set_version(version());
+  resp->set_git_revision(git_revision());
+  resp->set_executor("local");
+  resp->set_workers(jobs_.workers());
+  resp->set_cores_per_job(jobs_.core_budget());
+  resp->set_max_queue(static_cast<std::int64_t>(l.max_queue));
+  resp->set_max_elements(static_cast<std::int64_t>(l.max_elements));
+  resp->set_max_steps(l.max_steps);
+  resp->set_max_wall_s(l.max_wall_s);
+  resp->set_max_output_bytes(static_cast<std::int64_t>(l.max_output_bytes));
+  resp->set_max_snapshots(l.max_snapshots);
+  resp->set_max_memory_bytes(static_cast<std::int64_t>(l.max_memory_bytes));
+  resp->set_max_checkpoints(l.max_checkpoints);
+  resp->set_resume_on_start(l.resume_on_start);
+  resp->set_max_crashes(l.max_crashes);
+  return grpc::Status::OK;
 }
 
 grpc::Status SimulationService::DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,

@@ -119,3 +119,16 @@ endif()
 if(SABODEM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The installed tree as its users see it (tests/install/install_test.sh): label install, in the
+# default run (~40 s: it compiles a small consumer twice).
+if(SABODEM_BUILD_SERVER)
+  add_test(NAME install.find_package_and_pkg_config
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.find_package_and_pkg_config PROPERTIES LABELS install TIMEOUT 600)
+  add_test(NAME install.systemd_unit_verifies
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/systemd_test.sh
+      $<TARGET_FILE:sabodem-server> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.systemd_unit_verifies PROPERTIES LABELS install TIMEOUT 120)
+endif()

@@ -65,6 +65,17 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   // the file is the case's answer alone: the wall time is in the job record, not in it
   EXPECT_EQ(files["summary.json"].find("wall_s"), std::string::npos);
   EXPECT_GT(done.summary().wall_s(), 0.0);
+  // and it names the build that made it, as the server does
+  v1::GetServerInfoRequest ir;
+  v1::ServerInfo info;
+  ASSERT_TRUE(stub_->GetServerInfo(ctx().get(), ir, &info).ok());
+  EXPECT_FALSE(info.version().empty());
+  EXPECT_EQ(info.executor(), "local");
+  EXPECT_GT(info.max_steps(), 0);
+  EXPECT_EQ(done.summary().sabodem_version(), info.version());
+  EXPECT_EQ(done.summary().git_revision(), info.git_revision());
+  EXPECT_NE(files["summary.json"].find("\"sabodem_version\": \"" + info.version() + "\""),
+            std::string::npos);
   EXPECT_GT(done.summary().peak_load_n(), 0.0);
 }
 

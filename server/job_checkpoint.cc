@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "engine/core/state_archive.h"
+#include "engine/core/version.h"
 #include "server/record_log.h"
 
 #ifndef SABODEM_VERSION
@@ -35,10 +36,10 @@ std::uint64_t fnv1a(const std::string& s) {
 
 std::string checkpoint_fingerprint(const std::string& submitted_case) {
   // the build: the version, the compiler and the layout of the values the engine copies
-  std::string f = std::string("sabodem ") + SABODEM_VERSION + "; " + SABODEM_BUILD_ID + "; " +
-                  __VERSION__ + "; sizes " + std::to_string(sizeof(void*)) + "/" +
-                  std::to_string(sizeof(long double)) + "/" + std::to_string(sizeof(LoadSummary)) +
-                  "; case ";
+  std::string f = std::string("sabodem ") + SABODEM_VERSION + " " + git_revision() + "; " +
+                  SABODEM_BUILD_ID + "; " + __VERSION__ + "; sizes " +
+                  std::to_string(sizeof(void*)) + "/" + std::to_string(sizeof(long double)) + "/" +
+                  std::to_string(sizeof(LoadSummary)) + "; case ";
   f += std::to_string(submitted_case.size()) + ":" + std::to_string(fnv1a(submitted_case));
   return f;
 }

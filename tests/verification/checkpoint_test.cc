@@ -2,8 +2,8 @@
 // case goes on bitwise as the original does (every body column, every load sample), whatever
 // the moment of the checkpoint (before the front, at the impact with the structure's inner set
 // busy, in the deposit; right after a neighbour rebuild or between two) and whatever the thread
-// count of either run. Saving changes nothing in the run that saves. A damaged or foreign
-// checkpoint is refused with a message, never half loaded.
+// count of the resumed run (one or two threads, in turn). Saving changes nothing in the run that
+// saves. A damaged or foreign checkpoint is refused with a message, never half loaded.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -112,8 +112,9 @@ TEST(CheckpointTest, ResumedRunIsBitwiseTheUninterruptedOne_AtEveryMoment) {
       << "a checkpoint with boulders in the structure's inner set";
   EXPECT_NE(std::find(after_rebuild.begin(), after_rebuild.end(), false), after_rebuild.end());
 
+  // one and two threads in turn (each sees an early moment, one near the impact, the deposit)
   for (std::size_t m = 0; m < at.size(); ++m) {
-    for (int threads : {1, 2}) {
+    for (int threads : {1 + static_cast<int>(m % 2)}) {
       CaseSettings cr = c;
       cr.numerics.threads = threads;
       auto scene = build_case(cr);

@@ -47,7 +47,9 @@ execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty -
 if(NOT SABODEM_GIT_REVISION)
   set(SABODEM_GIT_REVISION unknown)
 endif()
-set_property(SOURCE core/version.cc APPEND PROPERTY COMPILE_DEFINITIONS
+# On the target, not on version.cc alone: the fuzz tree's instrumented copy of this library takes
+# the target's definitions (tests/fuzz/CMakeLists.txt), never a source file's.
+target_compile_definitions(sabodem_engine PRIVATE
   SABODEM_VERSION="${PROJECT_VERSION}" SABODEM_GIT_REVISION="${SABODEM_GIT_REVISION}")
 target_link_libraries(sabodem_engine PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(sabodem_engine PRIVATE ${SABODEM_WARNINGS})

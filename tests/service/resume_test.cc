@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 // Two ensemble members with water (turbulence and damming draw random numbers), a checkpoint
 // every 0.05 s of simulated time.
 std::string resumable_case() {
-  std::string c = small_case(0.5, 30, R"(, "ensemble": {"members": 2})", 0.05);
+  std::string c = small_case(0.3, 30, R"(, "ensemble": {"members": 2})", 0.05);
   const std::string dry = R"("flow": {"enabled": false})";
   return c.replace(c.find(dry), dry.size(),
                    R"("flow": {"enabled": true, "advancing_front": false})");

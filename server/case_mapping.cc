@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/core/version.h"
 #include "engine/scene/case_builder.h"
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
@@ -105,6 +106,13 @@ Result<v1::Case> parse_case_json(const std::string& text) {
                           "not a valid case file (proto3 JSON of sabodem.v1.Case): " + msg);
   }
   return c;
+}
+
+std::string case_json_with_provenance(const std::string& text) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return text;
+  j["provenance"] = {{"sabodem_version", version()}, {"git_revision", git_revision()}};
+  return j.dump(2) + "\n";
 }
 
 Result<v1::Case> case_from_spec(const v1::CaseSpec& spec) {

@@ -35,6 +35,9 @@ v1::Case to_proto(const CaseSettings& s);
 std::vector<Violation> validate(const v1::Case& c, CaseSettings* settings_out);
 
 std::string case_to_json(const v1::Case& c);  // pretty, proto field names
+// The submitted case file's text with `provenance` set to this build (the rest as given, key
+// order kept): the results folder's case.json. Text that is not a JSON object comes back as is.
+std::string case_json_with_provenance(const std::string& text);
 grpc::Status to_grpc_status(const Error& e);
 // INVALID_ARGUMENT with a google.rpc.BadRequest detail holding every violation; the message
 // lists them too unless one is given.

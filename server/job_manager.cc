@@ -1158,7 +1158,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   if (!put("summary.json", summary_json(summary))) return;
   {
     auto text = store_.read_case(e->job.id());
-    if (text && !put("case.json", *text)) return;
+    if (text && !put("case.json", case_json_with_provenance(*text))) return;
   }
   // VTK series from the stored snapshots
   std::filesystem::create_directories(rdir + "/vtk");

@@ -1,6 +1,7 @@
 // The gRPC service against a real sabodem-server process on loopback: submit, watch, stream and
 // download; resume with from_seq; cancel; a full queue; bad cases of every kind; kill -9 and
 // restart; many clients at once, one of them reading nothing.
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -76,6 +77,20 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   EXPECT_EQ(done.summary().git_revision(), info.git_revision());
   EXPECT_NE(files["summary.json"].find("\"sabodem_version\": \"" + info.version() + "\""),
             std::string::npos);
+  // the results' case.json is the case as submitted plus the build that ran it, and runs again
+  // as it is (provenance is ignored on input)
+  v1::Case ran;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(files["case.json"], &ran).ok())
+      << files["case.json"];
+  EXPECT_EQ(ran.provenance().sabodem_version(), info.version());
+  EXPECT_EQ(ran.provenance().git_revision(), info.git_revision());
+  EXPECT_EQ(ran.name(), "small");
+  EXPECT_DOUBLE_EQ(ran.output().end_time_s(), 0.3);
+  v1::ValidateCaseRequest rerun;
+  rerun.mutable_spec()->set_case_json(files["case.json"]);
+  v1::ValidateCaseResponse verdict;
+  ASSERT_TRUE(stub_->ValidateCase(ctx().get(), rerun, &verdict).ok());
+  EXPECT_TRUE(verdict.valid());
   EXPECT_GT(done.summary().peak_load_n(), 0.0);
 }
 

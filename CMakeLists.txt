@@ -49,6 +49,10 @@ if(SABODEM_BUILD_SERVER)
   find_package(gRPC CONFIG REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # the plots
+  # the metrics endpoint's HTTP: Debian's cpp-httplib is a compiled library (the header declares,
+  # libcpp-httplib implements) built with OpenSSL, zlib and Brotli; pkg-config carries the
+  # definitions that match it. GLOBAL: the fuzz tree's copies of the libraries link it too.
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
   add_subdirectory(proto)
   add_subdirectory(server)
   add_subdirectory(client)

@@ -7,6 +7,8 @@ packages=(
   libeigen3-dev libspdlog-dev libgtest-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
+  # the server's Prometheus endpoint (HTTP), and promtool to check what it serves
+  libcpp-httplib-dev prometheus
   # strict case-file JSON (RFC 8259, UTF-8) before protobuf's lenient parser; google.rpc.Status and
   # BadRequest .proto files for the rich error model
   nlohmann-json3-dev golang-github-gogo-googleapis-dev

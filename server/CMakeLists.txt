@@ -10,10 +10,12 @@ add_library(sabodem_server_lib
   job_manager.cc
   result_files.cc
   simulation_service.cc
-  server_runtime.cc)
+  server_runtime.cc
+  metrics_endpoint.cc
+  json_log_formatter.cc)
 target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
-  spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+  spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
 # the build a checkpoint names (server/job_checkpoint.h)
 target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_VERSION="${PROJECT_VERSION}"

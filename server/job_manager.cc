@@ -680,6 +680,23 @@ Result<v1::Job> JobManager::cancel(const std::string& id) {
   return e->snapshot();
 }
 
+JobManager::Stats JobManager::stats() {
+  Stats s;
+  std::vector<std::shared_ptr<JobEntry>> all;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    s.queued = queue_.size();
+    all.reserve(jobs_.size());
+    for (const auto& [id, e] : jobs_) all.push_back(e);
+  }
+  for (const auto& e : all) {
+    std::lock_guard<std::mutex> lock(e->mu);
+    ++s.by_state[e->job.state()];
+    if (e->job.state() == v1::RUNNING) s.steps_per_s += e->job.progress().steps_per_s();
+  }
+  return s;
+}
+
 Result<v1::Job> JobManager::resume(const std::string& id) {
   std::shared_ptr<JobEntry> e = find(id);
   if (!e) return Error{ErrorCode::kNotFound, "no job " + id, "id"};

@@ -42,7 +42,7 @@ struct ServerLimits {
   double max_wall_s = 24 * 3600.0;              // per job
   std::uint64_t max_output_bytes = 8ull << 30;  // stored samples and snapshots per job
   std::int64_t max_snapshots = 10000;           // snapshots per job
-  std::int64_t max_checkpoints = 10000;         // checkpoints per job (each costs ~ a step per body)
+  std::int64_t max_checkpoints = 10000;  // checkpoints per job (each costs ~ a step per body)
   std::uint64_t max_memory_bytes = 8ull << 30;  // the engine's estimate per job
   int cores = 0;  // cores the jobs share; 0: those this process may run on
   // retention of finished jobs (0: no limit): the newest keep_jobs, none older than keep_days
@@ -129,6 +129,15 @@ class JobManager {
   int core_budget() const;
   void apply_core_budget(CaseSettings& settings) const;
   JobStore& store() { return store_; }
+
+  // What the metrics endpoint shows: jobs by state, the queue, and the simulation speed of the
+  // running jobs (the sum of their steps per second).
+  struct Stats {
+    std::map<v1::JobState, int> by_state;
+    std::size_t queued = 0;
+    double steps_per_s = 0;
+  };
+  Stats stats();
 
  private:
   void worker();

@@ -169,8 +169,7 @@ Result<std::string> JobStore::read_case(const std::string& id) const {
   return read_file(job_dir(id) + "/case.json");
 }
 
-Result<std::uint64_t> JobStore::remove(const std::string& id) {
-  const std::string dir = job_dir(id);
+std::uint64_t JobStore::bytes_under(const std::string& dir) {
   std::uint64_t bytes = 0;
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(dir, ec);
@@ -178,6 +177,13 @@ Result<std::uint64_t> JobStore::remove(const std::string& id) {
     std::error_code k;
     if (it->is_regular_file(k)) bytes += it->file_size(k);
   }
+  return bytes;
+}
+
+Result<std::uint64_t> JobStore::remove(const std::string& id) {
+  const std::string dir = job_dir(id);
+  const std::uint64_t bytes = bytes_under(dir);
+  std::error_code ec;
   // rename first: a crash halfway through the removal leaves no half job under jobs/
   const std::string trash = data_dir_ + "/trash-" + id;
   fs::rename(dir, trash, ec);

@@ -69,6 +69,9 @@ class JobStore {
   Result<std::string> read_case(const std::string& id) const;
   // Removes a job's directory; returns the bytes it held.
   Result<std::uint64_t> remove(const std::string& id);
+  // Bytes in regular files under a directory (a job's, or the whole store's): what it holds on
+  // disk, read from the file system each time.
+  static std::uint64_t bytes_under(const std::string& dir);
   std::string new_id();
 
  private:

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "engine/core/version.h"
+#include "server/json_log_formatter.h"
 #include "server/server_runtime.h"
 
 namespace {
@@ -66,13 +67,22 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", c.tls_key_file, "PEM private key");
   app.add_option("--token-file", c.token_file, "file holding the bearer token clients must send");
   app.add_flag("--insecure", c.insecure, "allow a non-loopback address without TLS and a token");
+  app.add_option("--metrics-listen", c.metrics_listen,
+                 "HOST:PORT of a Prometheus text endpoint, GET /metrics (default: none)");
+  std::string log_format = "text";
+  app.add_option("--log-format", log_format, "text: time, level, message; json: one object a line")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   c.limits.max_wall_s = max_wall_h * 3600.0;
   c.limits.resume_on_start = !no_resume;
 
   // logs on stderr, structured enough to grep: time, level, message
   spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem-server"));
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
+  if (log_format == "json")
+    spdlog::set_formatter(std::make_unique<sabodem::server::JsonLogFormatter>());
+  else
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
   sabodem::server::ServerRuntime rt;
 
   if (auto st = rt.start(c); !st) {

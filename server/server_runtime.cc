@@ -116,6 +116,25 @@ Status ServerRuntime::start(const ServerConfig& c) {
   if (!server_) return Error{ErrorCode::kIo, "cannot listen on " + c.listen, "--listen"};
   if (!c.listen.empty() && port_ == 0)
     return Error{ErrorCode::kIo, "cannot listen on " + c.listen, "--listen"};
+  if (!c.metrics_listen.empty()) {
+    const double started =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    metrics_ = std::make_unique<MetricsEndpoint>();
+    Status s = metrics_->start(c.metrics_listen, [this, started, dir = c.data_dir] {
+      MetricsSample m;
+      const JobManager::Stats js = jobs_->stats();
+      m.jobs_by_state = js.by_state;
+      m.queue_depth = js.queued;
+      m.steps_per_s = js.steps_per_s;
+      m.workers = jobs_->workers();
+      m.streams_open = service_->open_streams();
+      m.stored_bytes = JobStore::bytes_under(dir);
+      m.start_time_s = started;
+      return m;
+    });
+    if (!s) return s;
+    spdlog::info("metrics on http://{}/metrics (port {})", c.metrics_listen, metrics_->port());
+  }
   server_->GetHealthCheckService()->SetServingStatus(true);
   if (!c.listen.empty())
     spdlog::info("sabodem-server listening on {} (port {}), data in {}", c.listen, port_,
@@ -140,6 +159,7 @@ void ServerRuntime::shutdown() {
   // a stop costs is one step, not the calls' grace period of simulation thrown away.
   if (jobs_) jobs_->stop();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  if (metrics_) metrics_->stop();
 }
 
 ServerRuntime::~ServerRuntime() {

@@ -11,6 +11,7 @@
 #include "engine/core/result.h"
 #include "server/job_manager.h"
 #include "server/job_store.h"
+#include "server/metrics_endpoint.h"
 #include "server/simulation_service.h"
 
 namespace sabodem::server {
@@ -25,6 +26,7 @@ struct ServerConfig {
   bool insecure = false;                    // allow a non-loopback address without TLS and token
   int max_streams = 128;                    // open streams in all
   int max_streams_per_client = 32;          // open streams per client address
+  std::string metrics_listen;               // HOST:PORT of the Prometheus endpoint; empty: none
 };
 
 // Checks the listening rules: without TLS and a token, only loopback unless insecure.
@@ -34,6 +36,7 @@ class ServerRuntime {
  public:
   Status start(const ServerConfig& config);
   int port() const { return port_; }
+  int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
   std::shared_ptr<grpc::Channel> in_process_channel();
   void wait();      // until shutdown()
   void shutdown();  // stops streams, the gRPC server and the workers (running jobs: interrupted)
@@ -44,6 +47,7 @@ class ServerRuntime {
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<SimulationService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<MetricsEndpoint> metrics_;
   int port_ = 0;
   bool down_ = false;
 };

@@ -60,6 +60,11 @@ class SimulationService::StreamSlot {
   std::string client_;
 };
 
+int SimulationService::open_streams() {
+  std::lock_guard<std::mutex> lock(streams_mu_);
+  return streams_;
+}
+
 grpc::Status SimulationService::take_stream(grpc::ServerContext* ctx,
                                             std::unique_ptr<StreamSlot>* slot) {
   const std::string client = client_of(ctx);

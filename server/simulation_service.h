@@ -31,6 +31,7 @@ class SimulationService final : public v1::Simulation::Service {
   SimulationService(JobManager& jobs, ServiceOptions options);
   // Ends every open stream (server shutdown).
   void shutdown() { shutting_down_ = true; }
+  int open_streams();  // the metrics endpoint's gauge
 
   grpc::Status ValidateCase(grpc::ServerContext*, const v1::ValidateCaseRequest*,
                             v1::ValidateCaseResponse*) override;

@@ -67,6 +67,8 @@ if(SABODEM_BUILD_SERVER)
   sabodem_server_test(reliability_tests service service/reliability_test.cc)
   sabodem_server_test(resume_tests service service/resume_test.cc)
   target_link_libraries(resume_tests PRIVATE sabodem_server_lib)  # crc32, to forge a header
+  sabodem_server_test(metrics_tests service service/metrics_test.cc)
+  target_link_libraries(metrics_tests PRIVATE PkgConfig::HTTPLIB)  # nlohmann: header-only
   # label soak: 50 kill -9 and restarts, ~3 min; in the default run
   sabodem_server_test(soak_tests soak service/soak_test.cc)
 endif()

@@ -17,6 +17,8 @@
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
 #include "server/field_ranges.h"
+#include "server/json_log_formatter.h"
+#include "server/metrics_endpoint.h"
 #include "server/record_log.h"
 #include "tests/support/server_process.h"
 
@@ -330,6 +332,55 @@ TEST(FieldRanges, AbsurdRatiosOfInRangeFieldsClampInsteadOfOverflowing) {
   if (scene) {
     EXPECT_LT(scene->world->dt(), 1e-100);  // a step no server would accept
   }
+}
+
+// --log-format json: every line one JSON object, whatever the message holds, with the job and
+// member a message names as fields of their own.
+TEST(JsonLogLine, EscapesAndNamesTheJob) {
+  using server::json_log_line;
+  EXPECT_EQ(json_log_line("2026-12-18T10:04:24.355Z", "info", "plain"),
+            R"({"time":"2026-12-18T10:04:24.355Z","level":"info","msg":"plain"})");
+  EXPECT_EQ(json_log_line("t", "warn", "a \"quoted\" \\ path\nnext\tline\x01"),
+            R"({"time":"t","level":"warn","msg":"a \"quoted\" \\ path\nnext\tline\u0001"})");
+  EXPECT_EQ(
+      json_log_line("t", "info", "job job-17-0 member 2: 3 checkpoints"),
+      R"({"time":"t","level":"info","msg":"job job-17-0 member 2: 3 checkpoints","job":"job-17-0","member":2})");
+  EXPECT_EQ(
+      json_log_line("t", "info", "retention: job job-17-1 removed"),
+      R"({"time":"t","level":"info","msg":"retention: job job-17-1 removed","job":"job-17-1"})");
+  // "job store: ..." names no job; an id inside a word is not one
+  EXPECT_EQ(json_log_line("t", "info", "job store: 3 jobs"),
+            R"({"time":"t","level":"info","msg":"job store: 3 jobs"})");
+  EXPECT_EQ(json_log_line("t", "info", "myjob-1 x"),
+            R"({"time":"t","level":"info","msg":"myjob-1 x"})");
+}
+
+// The exposition text: every family has HELP and TYPE, every job state a line (0 when none),
+// label values escaped.
+TEST(PrometheusText, EveryFamilyAndState) {
+  server::MetricsSample m;
+  m.jobs_by_state[v1::RUNNING] = 2;
+  m.queue_depth = 3;
+  m.workers = 2;
+  m.steps_per_s = 1.5e4;
+  m.streams_open = 4;
+  m.stored_bytes = 123456789012ull;
+  const std::string t = server::prometheus_text(m);
+  for (const char* line :
+       {"sabodem_jobs{state=\"RUNNING\"} 2\n", "sabodem_jobs{state=\"QUEUED\"} 0\n",
+        "sabodem_jobs{state=\"DAMAGED\"} 0\n", "sabodem_queue_depth 3\n", "sabodem_workers 2\n",
+        "sabodem_steps_per_second 15000\n", "sabodem_streams_open 4\n",
+        "sabodem_stored_bytes 123456789012\n", "# TYPE sabodem_jobs gauge\n"})
+    EXPECT_NE(t.find(line), std::string::npos) << line << " not in\n" << t;
+  EXPECT_EQ(t.find("UNSPECIFIED"), std::string::npos);
+  std::istringstream in(t);
+  int help = 0, type = 0;
+  for (std::string l; std::getline(in, l);) {
+    help += l.rfind("# HELP ", 0) == 0;
+    type += l.rfind("# TYPE ", 0) == 0;
+  }
+  EXPECT_EQ(help, 8);
+  EXPECT_EQ(type, 8);
 }
 
 }  // namespace

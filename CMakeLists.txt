@@ -61,23 +61,36 @@ endif()
 # ---- install: the binaries, the engine as a CMake package and pkg-config module, the API's
 # proto files and the shipped cases (docs/operations.md) ----
 install(EXPORT sabodemTargets NAMESPACE sabodem::
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem COMPONENT dev)
 configure_package_config_file(cmake/sabodemConfig.cmake.in
   ${PROJECT_BINARY_DIR}/sabodemConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/sabodemConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/sabodemConfig.cmake ${PROJECT_BINARY_DIR}/sabodemConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sabodem COMPONENT dev)
 # relocatable: from lib/pkgconfig (or lib/<multiarch>/pkgconfig) up to the prefix
 file(RELATIVE_PATH SABODEM_PC_TO_PREFIX "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
 string(REGEX REPLACE "/$" "" SABODEM_PC_TO_PREFIX "${SABODEM_PC_TO_PREFIX}")
 configure_file(cmake/sabodem.pc.in ${PROJECT_BINARY_DIR}/sabodem.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/sabodem.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES ${PROJECT_BINARY_DIR}/sabodem.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig
+  COMPONENT dev)
 install(DIRECTORY proto/sabodem DESTINATION ${CMAKE_INSTALL_DATADIR}/sabodem/proto
-  FILES_MATCHING PATTERN "*.proto")
+  COMPONENT runtime FILES_MATCHING PATTERN "*.proto")
 install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sabodem/cases
-  FILES_MATCHING PATTERN "*.json")
+  COMPONENT runtime FILES_MATCHING PATTERN "*.json")
+if(SABODEM_BUILD_SERVER)
+  # The service unit (lib/systemd/system: /usr/lib/systemd/system in the package) and the
+  # template of its settings file, which the package's postinst copies to /etc/default when there
+  # is none (deploy/debian/): a prefix install never writes outside its prefix.
+  install(FILES deploy/systemd/sabodem-server.service
+    DESTINATION lib/systemd/system COMPONENT runtime)
+  install(FILES deploy/systemd/sabodem-server.default
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/sabodem/systemd COMPONENT runtime)
+endif()
+install(FILES docs/operations.md docs/api.md README.md
+  DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+include(cmake/packaging.cmake)
 
 if(SABODEM_BUILD_TESTS)
   enable_testing()

@@ -15,13 +15,18 @@ packages=(
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
-  # tests of the deployment: systemd-analyze verify / security on the service unit
-  systemd
+  # tests of the deployment: systemd-analyze verify / security on the service unit, the Debian
+  # packages (dpkg-shlibdeps reads their dependencies off the binaries)
+  systemd dpkg-dev
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# the Kubernetes manifests' offline validation runs on Node.js with npm (its validators come from
+# the npm registry at test time, pinned by tests/install/kubernetes/package-lock.json): Debian's
+# unless the machine already has a Node.js with npm
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then missing+=(nodejs npm); fi
 if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq

@@ -133,4 +133,14 @@ if(SABODEM_BUILD_SERVER)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/systemd_test.sh
       $<TARGET_FILE:sabodem-server> ${PROJECT_SOURCE_DIR})
   set_tests_properties(install.systemd_unit_verifies PROPERTIES LABELS install TIMEOUT 120)
+  # the Debian packages (cpack -G DEB): file lists, dependencies, unpacked contents working
+  add_test(NAME install.debian_packages
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_test.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.debian_packages PROPERTIES LABELS install TIMEOUT 600)
+  # deploy/kubernetes against the Kubernetes schema and each other, offline (node, npm ci)
+  add_test(NAME install.kubernetes_manifests_validate
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/kubernetes_test.sh ${PROJECT_SOURCE_DIR}
+      ${CMAKE_CURRENT_BINARY_DIR}/kubernetes-validate)
+  set_tests_properties(install.kubernetes_manifests_validate PROPERTIES LABELS install TIMEOUT 300)
 endif()

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <grpcpp/generic/generic_stub.h>
+
 #include "client/exit_codes.h"
 #include "server/server_runtime.h"
 
@@ -79,6 +81,36 @@ bool Connection::open(std::string* error) {
   }
   stub_ = v1::Simulation::NewStub(channel_);
   return true;
+}
+
+grpc::Status Connection::health(std::string* serving_status) {
+  // Called through the generic stub: the request is the empty HealthCheckRequest (zero bytes),
+  // the reply one enum field (tag 1, varint), so no health.proto is compiled in for it.
+  grpc::GenericStub generic(channel_);
+  auto ctx = context(10);
+  grpc::Slice empty("");
+  grpc::ByteBuffer request(&empty, 1), response;
+  grpc::CompletionQueue cq;
+  auto call = generic.PrepareUnaryCall(ctx.get(), "/grpc.health.v1.Health/Check", request, &cq);
+  call->StartCall();
+  grpc::Status st;
+  call->Finish(&response, &st, reinterpret_cast<void*>(1));
+  void* tag = nullptr;
+  bool ok = false;
+  cq.Next(&tag, &ok);
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
+  if (!st.ok()) return st;
+  std::vector<grpc::Slice> slices;
+  std::string bytes;
+  if (response.Dump(&slices).ok())
+    for (auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  // proto3 leaves a 0 (UNKNOWN) out: empty bytes
+  const int status = bytes.size() == 2 && bytes[0] == '\x08' ? bytes[1] : 0;
+  static const char* const kNames[] = {"UNKNOWN", "SERVING", "NOT_SERVING", "SERVICE_UNKNOWN"};
+  *serving_status = status >= 0 && status <= 3 ? kNames[status] : "UNKNOWN";
+  return grpc::Status::OK;
 }
 
 std::unique_ptr<grpc::ClientContext> Connection::context(double deadline_s) const {

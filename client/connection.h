@@ -35,6 +35,9 @@ class Connection {
   std::unique_ptr<grpc::ClientContext> context(double deadline_s = 0.0) const;
   bool in_process() const { return options_.server.empty(); }
   const std::string& where() const { return where_; }
+  // The standard health service's answer for the whole server (grpc.health.v1.Health/Check,
+  // service ""): "SERVING", "NOT_SERVING", ... or the failed call's status.
+  grpc::Status health(std::string* serving_status);
 
  private:
   ConnectionOptions options_;

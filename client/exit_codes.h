@@ -16,7 +16,8 @@ enum ExitCode : int {
   kBusy = 9,              // the server's queue is full: retry later
   kUnauthenticated = 10,  // missing or wrong token
   kDetached = 11,         // Ctrl-C: stopped watching, the job keeps running
-  kConflict = 12,  // the request id names another case's job, or the job is not in a state for it
+  kConflict = 12,    // the request id names another case's job, or the job is not in a state for it
+  kNotServing = 13,  // `health`: the server answers but is not serving (starting or stopping)
 };
 
 }  // namespace sabodem::cli

@@ -562,6 +562,8 @@ int main(int argc, char** argv) {
   auto* fetch_cmd = app.add_subcommand("fetch", "download a job's results folder");
   fetch_cmd->add_option("job", job_id, "job id")->required();
   fetch_cmd->add_option("--out", out_dir, "results folder (default results/<job>)");
+  auto* health_cmd = app.add_subcommand(
+      "health", "is the server serving? (gRPC health service; exit 0 when SERVING: probes)");
   auto* validate_cmd = app.add_subcommand("validate", "check a case and estimate the run");
   validate_cmd->add_option("case", case_path, "case file")->required();
 
@@ -581,6 +583,13 @@ int main(int argc, char** argv) {
   std::string err;
   if (!conn.open(&err)) return fail(kUnreachable, err);
 
+  if (*health_cmd) {
+    std::string status;
+    const grpc::Status st = conn.health(&status);
+    if (!st.ok()) return fail(exit_code_for(st), explain(st, conn.where()));
+    std::printf("%s\n", status.c_str());
+    return status == "SERVING" ? kOk : kNotServing;
+  }
   if (*validate_cmd) return cmd_validate(conn, g, case_path);
   if (*status_cmd) return cmd_status(conn, g, job_id);
   if (*list_cmd) return cmd_list(conn, g);

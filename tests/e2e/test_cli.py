@@ -66,6 +66,7 @@ class Cli(unittest.TestCase):
         self.assertEqual(rc, 3)                                                   # invalid case
         self.assertIn("flow.depth_m", err)
         self.assertEqual(cli("--server", "127.0.0.1:1", "list")[0], 7)            # unreachable
+        self.assertEqual(cli("--server", "127.0.0.1:1", "health")[0], 7)
         # one rate: the dam's frame takes the 2e-4 s step too, 60 times its limit
         unstable = lib.write_case(self.tmp, lib.small_case(
             0.2, numerics={"time_step_s": 2e-4, "allow_above_critical": True,
@@ -98,6 +99,9 @@ class Cli(unittest.TestCase):
         os.chmod(token, 0o600)
         with lib.Server(extra=["--token-file", token]) as srv:
             self.assertEqual(cli("list", server=srv.address)[0], 10)               # unauthenticated
+            # the health service is open to probes, token or not
+            rc, out, _ = cli("health", server=srv.address)
+            self.assertEqual((rc, out.strip()), (0, "SERVING"))
             self.assertEqual(cli("--token-file", token, "list", server=srv.address)[0], 0)
 
     def test_watch_resumes_after_the_server_restarts(self):

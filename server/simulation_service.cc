@@ -3,6 +3,7 @@
 #include "engine/core/version.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <fstream>
@@ -220,6 +221,8 @@ grpc::Status SimulationService::GetServerInfo(grpc::ServerContext* ctx,
   resp->set_version(version());
   resp->set_git_revision(git_revision());
   resp->set_executor("local");
+  char host[256] = {};
+  if (::gethostname(host, sizeof(host) - 1) == 0) resp->set_host(host);
   resp->set_workers(jobs_.workers());
   resp->set_cores_per_job(jobs_.core_budget());
   resp->set_max_queue(static_cast<std::int64_t>(l.max_queue));

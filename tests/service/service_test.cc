@@ -6,6 +6,8 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -72,6 +74,9 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   ASSERT_TRUE(stub_->GetServerInfo(ctx().get(), ir, &info).ok());
   EXPECT_FALSE(info.version().empty());
   EXPECT_EQ(info.executor(), "local");
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof(host) - 1), 0);
+  EXPECT_EQ(info.host(), host);
   EXPECT_GT(info.max_steps(), 0);
   EXPECT_EQ(done.summary().sabodem_version(), info.version());
   EXPECT_EQ(done.summary().git_revision(), info.git_revision());

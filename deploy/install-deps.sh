@@ -1,17 +1,38 @@
 #!/usr/bin/env bash
 # Installs everything sabodem needs to build, test and plot, from Debian 12's own packages
 # (run as root). Nothing is downloaded from anywhere else.
+#   install-deps.sh            build and test (the README's commands, CI)
+#   install-deps.sh --build    build only, without tests (-DSABODEM_BUILD_TESTS=OFF: the
+#                              container's build stage)
+#   install-deps.sh [--build] --print   print the packages, install nothing
 set -euo pipefail
-packages=(
-  build-essential cmake pkg-config
-  libeigen3-dev libspdlog-dev libgtest-dev
+mode=all print=no
+for a in "$@"; do
+  case $a in
+    --build) mode=build ;;
+    --print) print=yes ;;
+    *) echo "install-deps.sh: unknown option $a (--build, --print)" >&2; exit 2 ;;
+  esac
+done
+build_packages=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libspdlog-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
-  # the server's Prometheus endpoint (HTTP), and promtool to check what it serves
-  libcpp-httplib-dev prometheus
+  # the server's Prometheus endpoint (HTTP)
+  libcpp-httplib-dev
   # strict case-file JSON (RFC 8259, UTF-8) before protobuf's lenient parser; google.rpc.Status and
   # BadRequest .proto files for the rich error model
   nlohmann-json3-dev golang-github-gogo-googleapis-dev
+)
+if [ "$mode" = build ]; then
+  packages=("${build_packages[@]}")
+else
+packages=(
+  "${build_packages[@]}"
+  libgtest-dev
+  # promtool, to check what the metrics endpoint serves
+  prometheus
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
@@ -19,6 +40,7 @@ packages=(
   # packages (dpkg-shlibdeps reads their dependencies off the binaries)
   systemd dpkg-dev
 )
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -26,7 +48,13 @@ done
 # the Kubernetes manifests' offline validation runs on Node.js with npm (its validators come from
 # the npm registry at test time, pinned by tests/install/kubernetes/package-lock.json): Debian's
 # unless the machine already has a Node.js with npm
-if ! command -v node > /dev/null || ! command -v npm > /dev/null; then missing+=(nodejs npm); fi
+if [ "$print" = yes ]; then
+  printf '%s\n' "${packages[@]}"
+  exit 0
+fi
+if [ "$mode" != build ] && { ! command -v node > /dev/null || ! command -v npm > /dev/null; }; then
+  missing+=(nodejs npm)
+fi
 if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq

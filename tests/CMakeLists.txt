@@ -138,6 +138,11 @@ if(SABODEM_BUILD_SERVER)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_test.sh ${PROJECT_BINARY_DIR}
       ${PROJECT_SOURCE_DIR})
   set_tests_properties(install.debian_packages PROPERTIES LABELS install TIMEOUT 600)
+  # deploy/container/Containerfile: its shape, its package lists, its entrypoint and health check
+  add_test(NAME install.container_image_parts
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/container_test.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.container_image_parts PROPERTIES LABELS install TIMEOUT 300)
   # deploy/kubernetes against the Kubernetes schema and each other, offline (node, npm ci)
   add_test(NAME install.kubernetes_manifests_validate
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/kubernetes_test.sh ${PROJECT_SOURCE_DIR}

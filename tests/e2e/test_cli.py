@@ -105,8 +105,11 @@ class Cli(unittest.TestCase):
             self.assertEqual(cli("--token-file", token, "list", server=srv.address)[0], 0)
 
     def test_watch_resumes_after_the_server_restarts(self):
+        # 8 s simulated (about 10 s of wall time alone): running well past the kill and restart
+        # (~3 s in), short enough that a loaded machine still finishes within the wait
+        case = lib.write_case(self.tmp, lib.small_case(8.0), "restart.json")
         srv = lib.Server().start()
-        rc, job, _ = cli("submit", self.long_case, server=srv.address)
+        rc, job, _ = cli("submit", case, server=srv.address)
         job = job.strip()
         wait_samples(srv.address, job, 20)
         watch = subprocess.Popen([lib.SABODEM, "--server", srv.address, "--plain", "watch", job],

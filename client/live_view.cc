@@ -1,12 +1,13 @@
 #include "client/live_view.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+
+#include "server/proto_json.h"
 
 namespace sabodem::cli {
 namespace {
@@ -27,11 +28,7 @@ std::string duration(double s) {
   return buf;
 }
 std::string json(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions o;
-  o.preserve_proto_field_names = true;
-  std::string s;
-  (void)google::protobuf::util::MessageToJsonString(m, &s, o);
-  return s;
+  return server::proto_to_json(m, {.pretty = false});
 }
 }  // namespace
 

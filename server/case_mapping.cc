@@ -11,6 +11,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "server/field_ranges.h"
+#include "server/proto_json.h"
 
 namespace sabodem::server {
 namespace {
@@ -366,12 +367,7 @@ std::vector<Violation> validate(const v1::Case& c, CaseSettings* out) {
 }
 
 std::string case_to_json(const v1::Case& c) {
-  google::protobuf::util::JsonPrintOptions opt;
-  opt.add_whitespace = true;
-  opt.preserve_proto_field_names = true;
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(c, &out, opt);
-  return out;
+  return proto_to_json(c) + "\n";  // the seed a number, as a person writes it
 }
 
 namespace {

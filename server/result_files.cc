@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "server/proto_json.h"
 #include "server/record_log.h"
 
 namespace sabodem::server {
@@ -93,12 +94,8 @@ std::string band_csv(const std::vector<v1::LoadSample>& samples, int members) {
 }
 
 std::string summary_json(const v1::Summary& s) {
-  google::protobuf::util::JsonPrintOptions opt;
-  opt.add_whitespace = true;
-  opt.preserve_proto_field_names = true;
-  opt.always_print_primitive_fields = true;
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(s, &out, opt);
+  // every figure present, counts as numbers
+  const std::string out = proto_to_json(s, {.pretty = true, .always_print_primitive = true});
   // The file is the case's answer, the same bytes for every run of it: the wall time (the one
   // figure that is not) stays in the job record.
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(out, nullptr, false);

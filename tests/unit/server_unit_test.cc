@@ -12,13 +12,17 @@
 #include <set>
 #include <sstream>
 
+#include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
+
+#include <nlohmann/json.hpp>
 
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
 #include "server/field_ranges.h"
 #include "server/json_log_formatter.h"
 #include "server/metrics_endpoint.h"
+#include "server/proto_json.h"
 #include "server/record_log.h"
 #include "tests/support/server_process.h"
 
@@ -381,6 +385,34 @@ TEST(PrometheusText, EveryFamilyAndState) {
   }
   EXPECT_EQ(help, 8);
   EXPECT_EQ(type, 8);
+}
+
+// --output json and summary.json: 64-bit counts as JSON numbers (proto3 JSON writes strings),
+// nested and repeated ones too; Timestamps stay RFC 3339 strings; other fields untouched.
+TEST(ProtoJson, SixtyFourBitCountsAreNumbers) {
+  v1::Job job;
+  job.set_id("job-1-0");
+  job.mutable_progress()->set_steps(9007199254740993LL);  // 2^53 + 1: exact, not a double
+  job.mutable_progress()->set_load_samples(7);
+  job.mutable_progress()->set_fraction(0.25);
+  job.mutable_created()->set_seconds(1797600000);
+  job.mutable_summary()->set_trapped_boulders(12);
+  const auto j = nlohmann::json::parse(server::proto_to_json(job));
+  EXPECT_TRUE(j["progress"]["steps"].is_number_integer());
+  EXPECT_EQ(j["progress"]["steps"].get<std::int64_t>(), 9007199254740993LL);
+  EXPECT_EQ(j["progress"]["load_samples"], 7);
+  EXPECT_EQ(j["progress"]["fraction"], 0.25);
+  EXPECT_EQ(j["summary"]["trapped_boulders"], 12);
+  EXPECT_TRUE(j["created"].is_string());
+  EXPECT_EQ(j["id"], "job-1-0");
+  v1::Case c;
+  c.set_seed(18446744073709551615ull);  // uint64's largest
+  const auto k = nlohmann::json::parse(server::proto_to_json(c, {.pretty = false}));
+  EXPECT_EQ(k["seed"].get<std::uint64_t>(), 18446744073709551615ull);
+  // and the text parses back to the same message
+  v1::Job back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(server::proto_to_json(job), &back).ok());
+  EXPECT_EQ(back.progress().steps(), 9007199254740993LL);
 }
 
 }  // namespace

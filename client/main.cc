@@ -5,7 +5,6 @@
 //   sabodem status JOB | list | cancel JOB | delete JOB | fetch JOB [--out DIR] | validate CASE
 // --server HOST:PORT (or SABODEM_SERVER) picks a server; without one, `run`, `validate` and the
 // rest use an in-process server on the local data directory (SABODEM_DATA_DIR).
-#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -24,9 +23,11 @@
 
 #include "client/connection.h"
 #include "client/exit_codes.h"
+#include "client/help_topics.h"
 #include "client/live_view.h"
 #include "client/load_plot.h"
 #include "engine/core/version.h"
+#include "server/proto_json.h"
 
 namespace fs = std::filesystem;
 using namespace sabodem;
@@ -50,13 +51,9 @@ struct Globals {
   bool plain = false;           // force plain progress lines
 };
 
+// counts as JSON numbers (server/proto_json.h)
 std::string json_of(const google::protobuf::Message& m, bool pretty = true) {
-  google::protobuf::util::JsonPrintOptions o;
-  o.add_whitespace = pretty;
-  o.preserve_proto_field_names = true;
-  std::string s;
-  (void)google::protobuf::util::MessageToJsonString(m, &s, o);
-  return s;
+  return server::proto_to_json(m, {.pretty = pretty});
 }
 
 int fail(int code, const std::string& msg) {
@@ -519,6 +516,32 @@ int cmd_delete(Connection& c, const std::string& id) {
   return kOk;
 }
 
+int cmd_help(const CLI::App& app, const std::string& topic, bool man_sections) {
+  if (man_sections) {  // help2man --include: "[SECTION]" then its text
+    for (const HelpTopic& t : help_topics())
+      if (*t.man_section) std::printf("[%s]\n.nf\n%s.fi\n", t.man_section, t.text);  // as laid out
+    return kOk;
+  }
+  if (topic.empty()) {
+    std::printf("sabodem help TOPIC, one of:\n");
+    for (const HelpTopic& t : help_topics()) std::printf("  %-12s %s\n", t.name, t.summary);
+    std::printf("or sabodem help COMMAND (sabodem --help lists the commands)\n");
+    return kOk;
+  }
+  if (const HelpTopic* t = find_help_topic(topic)) {
+    std::fputs(t->text, stdout);
+    return kOk;
+  }
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (sub->get_name() == topic) {
+      std::cout << sub->help();
+      return kOk;
+    }
+  std::string names;
+  for (const HelpTopic& t : help_topics()) names += std::string(names.empty() ? "" : ", ") + t.name;
+  return fail(kUsage, "no help topic or command '" + topic + "' (topics: " + names + ")");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -526,6 +549,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "sabodem: debris-flow loads on steel open Sabo dams (DEM), run locally or on a server"};
   app.require_subcommand(1);
+  // the global options below are taken after the subcommand too (`sabodem validate x.json
+  // --output json`): subcommands made after this inherit it
+  app.fallthrough();
   app.set_version_flag("--version", std::string("sabodem ") + sabodem::version() + " (" +
                                         sabodem::git_revision() + ")");
   app.add_option("--server", g.conn.server, "HOST:PORT of a sabodem-server (or SABODEM_SERVER)");
@@ -566,6 +592,12 @@ int main(int argc, char** argv) {
       "health", "is the server serving? (gRPC health service; exit 0 when SERVING: probes)");
   auto* validate_cmd = app.add_subcommand("validate", "check a case and estimate the run");
   validate_cmd->add_option("case", case_path, "case file")->required();
+  std::string topic;
+  bool man_sections = false;
+  auto* help_cmd =
+      app.add_subcommand("help", "sabodem help [TOPIC | COMMAND]: topics or a command's help");
+  help_cmd->add_option("topic", topic, "a topic (sabodem help lists them) or a command");
+  help_cmd->add_flag("--man", man_sections, "the man page's extra sections, for help2man");
 
   try {
     app.parse(argc, argv);
@@ -573,6 +605,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kOk : kUsage;
   }
+  if (*help_cmd) return cmd_help(app, topic, man_sections);
   std::signal(SIGINT, on_sigint);
   // the in-process server's own log stays out of the way: stderr, warnings only
   spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem"));

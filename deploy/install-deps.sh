@@ -19,8 +19,8 @@ build_packages=(
   libeigen3-dev libspdlog-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
-  # the server's Prometheus endpoint (HTTP)
-  libcpp-httplib-dev
+  # the server's Prometheus endpoint (HTTP); the man pages
+  libcpp-httplib-dev help2man
   # strict case-file JSON (RFC 8259, UTF-8) before protobuf's lenient parser; google.rpc.Status and
   # BadRequest .proto files for the rich error model
   nlohmann-json3-dev golang-github-gogo-googleapis-dev

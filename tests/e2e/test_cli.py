@@ -250,6 +250,64 @@ class Cli(unittest.TestCase):
         v = json.loads(out)
         self.assertTrue(v["valid"])
         self.assertGreater(float(v["estimate"]["time_step_s"]), 0)
+        # global options after the subcommand too; 64-bit counts are JSON numbers, not strings
+        rc, out, err = cli("validate", self.case, "--output", "json", data_dir=f"{self.tmp}/d")
+        self.assertEqual(rc, 0, err)
+        v = json.loads(out)
+        for key in ("steps", "samples", "boulders", "memory_bytes", "stored_bytes"):
+            self.assertIsInstance(v["estimate"][key], int, key)
+        self.assertIsInstance(v["normalized"]["seed"], int)
+        rc, _, err = cli("run", self.case, "--out", f"{self.tmp}/r", "--plain", data_dir=f"{self.tmp}/d")
+        self.assertEqual(rc, 0, err)
+        summary = json.load(open(f"{self.tmp}/r/summary.json"))
+        for key in ("steps", "inner_steps", "trapped_boulders", "passed_boulders"):
+            self.assertIsInstance(summary[key], int, key)
+        rc, out, _ = cli("list", "--output", "json", data_dir=f"{self.tmp}/d")
+        job = json.loads(out.splitlines()[0])
+        self.assertIsInstance(job["progress"]["steps"], int)
+        self.assertIsInstance(job["progress"]["load_samples"], int)
+
+    def test_help_topics_completion_and_man_pages(self):
+        rc, out, _ = cli("help")
+        self.assertEqual(rc, 0)
+        for topic in ("exit-codes", "environment", "results", "cases"):
+            self.assertIn(topic, out)
+        rc, out, _ = cli("help", "exit-codes")
+        self.assertEqual(rc, 0)
+        self.assertIn("13  not serving", out)
+        rc, out, _ = cli("help", "run")                   # a command's own help
+        self.assertEqual(rc, 0)
+        self.assertIn("--on-interrupt", out)
+        rc, _, err = cli("help", "nonsense")
+        self.assertEqual(rc, 2)
+        self.assertIn("topics: exit-codes", err)
+        rc, out, _ = cli("--version")
+        self.assertEqual(rc, 0)
+        self.assertTrue(out.startswith("sabodem "), out)
+        # bash completion: commands, options, topics, by the position on the line
+        completion = os.path.join(lib.SOURCE, "client/completion/sabodem.bash")
+        def complete(*words):
+            script = (f"source {completion}; COMP_WORDS=({' '.join(repr(w) for w in words)}); "
+                      f"COMP_CWORD={len(words) - 1}; _sabodem; echo \"${{COMPREPLY[*]}}\"")
+            return subprocess.run(["bash", "-c", script], capture_output=True, text=True,
+                                  timeout=30).stdout.split()
+        self.assertEqual(complete("sabodem", "va"), ["validate"])
+        self.assertEqual(complete("sabodem", "--output", "json", "st"), ["status"])
+        self.assertEqual(complete("sabodem", "--output", "j"), ["json"])
+        self.assertEqual(sorted(complete("sabodem", "help", "e")), ["environment", "exit-codes"])
+        self.assertEqual(sorted(complete("sabodem", "run", "--o")),
+                         ["--on-interrupt", "--out", "--output"])
+        # man pages, from the programs' own help (help2man), with the topics as sections
+        man = os.path.join(os.path.dirname(lib.SABODEM), "sabodem.1")
+        with open(man) as f:
+            page = f.read()
+        for section in ('.SH "EXIT STATUS"', ".SH ENVIRONMENT", ".SH FILES"):
+            self.assertIn(section, page)
+        self.assertIn("validate", page)
+        self.assertIn(".TH SABODEM", page)
+        with open(os.path.join(os.path.dirname(lib.SABODEM), "sabodem-server.1")) as f:
+            server_page = f.read()
+        self.assertIn("metrics\\-listen", server_page)
 
 
 def fcntl_winsize(fd, rows, cols):

@@ -32,6 +32,9 @@ cat > "$work/expected" <<LIST
 ./usr/share/doc/sabodem/api.md
 ./usr/share/doc/sabodem/operations.md
 ./usr/share/sabodem/systemd/sabodem-server.default
+./usr/share/bash-completion/completions/sabodem
+./usr/share/man/man1/sabodem.1
+./usr/share/man/man1/sabodem-server.1
 LIST
 for f in "$src"/cases/*.json; do echo "./usr/share/sabodem/cases/$(basename "$f")"; done >> "$work/expected"
 (cd "$src/proto" && find sabodem -name '*.proto' | sed 's|^|./usr/share/sabodem/proto/|') >> "$work/expected"

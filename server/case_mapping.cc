@@ -2,8 +2,10 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "engine/core/version.h"
@@ -50,6 +52,139 @@ void contact_to(const ContactParams& p, v1::ContactLaw* m) {
   m->set_rolling_damping_ratio(p.rolling_damping_ratio);
 }
 
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "no such field in flume; did you mean `length_m`?" (the nearest names by edit distance, when
+// near enough to be a slip), or the list of the fields there are when none is near.
+std::string unknown_field(const std::string& key, const google::protobuf::Descriptor* d,
+                          const std::string& prefix) {
+  std::size_t best = std::string::npos;
+  std::vector<std::string> near;
+  std::string all;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const std::string& name = d->field(i)->name();
+    all += (all.empty() ? "" : ", ") + name;
+    const std::size_t dist = edit_distance(key, name);
+    if (dist < best) {
+      best = dist;
+      near.clear();
+    }
+    if (dist == best) near.push_back(name);
+  }
+  const std::string where =
+      prefix.empty() ? "a case" : "`" + prefix.substr(0, prefix.size() - 1) + "`";
+  std::string m = "no such field in " + where;
+  if (best != std::string::npos && best <= std::max<std::size_t>(2, key.size() / 3)) {
+    m += "; did you mean ";
+    for (std::size_t i = 0; i < near.size(); ++i)
+      m += (i ? (i + 1 == near.size() ? " or " : ", ") : "") + ("`" + near[i] + "`");
+    return m + "?";
+  }
+  return m + " (its fields: " + all + ")";
+}
+
+// The case file as strict JSON, with what a person needs to fix it: a syntax error's line and
+// column with the line itself and a caret under the spot, and a key given twice (JSON parsers
+// keep one of the two silently; protobuf's complains about a "oneof" the file never mentions).
+struct StrictJson {
+  nlohmann::json value;
+  std::string field, error;  // set when the text is not a usable JSON object
+};
+
+std::string excerpt(const std::string& text, std::size_t byte) {
+  byte = std::min(byte, text.size());
+  std::size_t line_start = text.rfind('\n', byte == 0 ? 0 : byte - 1);
+  line_start = line_start == std::string::npos ? 0 : line_start + 1;
+  if (byte > 0 && byte <= text.size() && line_start == byte && byte == text.size()) {
+    // the error is the end of the file: show its last line
+    const std::size_t prev = text.rfind('\n', byte >= 2 ? byte - 2 : 0);
+    line_start = prev == std::string::npos ? 0 : prev + 1;
+  }
+  std::size_t line_end = text.find('\n', line_start);
+  if (line_end == std::string::npos) line_end = text.size();
+  std::string line = text.substr(line_start, std::min<std::size_t>(line_end - line_start, 160));
+  std::size_t col = byte > line_start ? byte - line_start : 0;
+  col = std::min(col, line.size());
+  for (char& c : line)
+    if (c == '\t') c = ' ';
+  return "\n  " + line + "\n  " + std::string(col > 0 ? col - 1 : 0, ' ') + "^";
+}
+
+StrictJson strict_json(const std::string& text) {
+  StrictJson out;
+  std::vector<std::set<std::string>> keys;  // per open object
+  std::vector<std::string> path;            // the keys leading to the open objects
+  std::string last_key, duplicate;
+  auto cb = [&](int, nlohmann::json::parse_event_t ev, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (ev == E::object_start) {
+      keys.emplace_back();
+      path.push_back(last_key);
+    } else if (ev == E::object_end) {
+      if (!keys.empty()) keys.pop_back();
+      if (!path.empty()) path.pop_back();
+    } else if (ev == E::key) {
+      last_key = parsed.get<std::string>();
+      if (!keys.empty() && !keys.back().insert(last_key).second && duplicate.empty()) {
+        for (std::size_t i = 1; i < path.size(); ++i) duplicate += path[i] + ".";
+        duplicate += last_key;
+      }
+    } else if (ev == E::array_start) {
+      path.push_back(last_key);  // objects inside an array are named by the array
+      keys.emplace_back();
+    } else if (ev == E::array_end) {
+      if (!keys.empty()) keys.pop_back();
+      if (!path.empty()) path.pop_back();
+    }
+    return true;
+  };
+  try {
+    out.value = nlohmann::json::parse(text, cb);
+  } catch (const nlohmann::json::parse_error& e) {
+    // "[json.exception.parse_error.101] parse error at line 2, column 5: syntax error while
+    // parsing object - unexpected ..." -> "line 2, column 5: unexpected ..." with the line shown
+    std::string m = e.what();
+    if (const std::size_t at = m.find(" at line "); at != std::string::npos) m = m.substr(at + 4);
+    for (const char* noise :
+         {"syntax error while parsing object key - ",
+          "syntax error while parsing object separator - ", "syntax error while parsing object - ",
+          "syntax error while parsing array - ", "syntax error while parsing value - "})
+      if (const std::size_t n = m.find(noise); n != std::string::npos)
+        m.erase(n, std::string(noise).size());
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+      out.field = "case_json";
+      out.error = "empty: a case file is a JSON object, at least {}";
+      return out;
+    }
+    out.field = "case_json";
+    out.error = "not valid JSON: " + m + excerpt(text, e.byte);
+    return out;
+  }
+  if (!duplicate.empty()) {
+    out.field = duplicate;
+    out.error = "given twice: each field may appear once (remove one of the two)";
+    return out;
+  }
+  if (!out.value.is_object()) {
+    out.field = "case_json";
+    out.error = "a case file is a JSON object ({...}), got " + std::string(out.value.type_name());
+  }
+  return out;
+}
+
 // Protobuf's JSON parser is lenient where a case file must not be: it takes "yes" for true. The
 // text is therefore read once more as strict JSON and every value held to its field's JSON type
 // (proto3 JSON still allows numbers as strings, "NaN" among them: the field checks refuse those).
@@ -59,7 +194,7 @@ std::string strict_types(const nlohmann::json& j, const google::protobuf::Descri
   for (const auto& [key, value] : j.items()) {
     const google::protobuf::FieldDescriptor* f = d->FindFieldByName(key);
     if (!f) f = d->FindFieldByCamelcaseName(key);
-    if (!f) continue;  // the protobuf parser names unknown fields
+    if (!f) return prefix + key + ": " + unknown_field(key, d, prefix);
     const std::string path = prefix + f->name();
     auto one = [&](const nlohmann::json& v, const std::string& at) -> std::string {
       if (v.is_null()) return "";
@@ -89,12 +224,11 @@ Result<v1::Case> parse_case_json(const std::string& text) {
   if (std::size_t bad = first_invalid_utf8(text); bad != std::string::npos)
     return Error::invalid("case_json", "not UTF-8 text: byte " + std::to_string(bad) +
                                            " starts no valid UTF-8 sequence");
-  const nlohmann::json strict = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (!strict.is_discarded()) {
-    if (std::string e = strict_types(strict, v1::Case::descriptor(), ""); !e.empty()) {
-      const std::size_t colon = e.find(": ");
-      return Error::invalid(e.substr(0, colon), e.substr(colon + 2));
-    }
+  const StrictJson strict = strict_json(text);
+  if (!strict.error.empty()) return Error::invalid(strict.field, strict.error);
+  if (std::string e = strict_types(strict.value, v1::Case::descriptor(), ""); !e.empty()) {
+    const std::size_t colon = e.find(": ");
+    return Error::invalid(e.substr(0, colon), e.substr(colon + 2));
   }
   v1::Case c;
   google::protobuf::util::JsonParseOptions opt;

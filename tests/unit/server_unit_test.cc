@@ -415,5 +415,49 @@ TEST(ProtoJson, SixtyFourBitCountsAreNumbers) {
   EXPECT_EQ(back.progress().steps(), 9007199254740993LL);
 }
 
+// Case files: errors a person can act on. A syntax error has its line and column and shows the
+// line with a caret; an unknown field names its path and the nearest field; a key given twice
+// is named (not protobuf's "oneof field '_count' is already set").
+TEST(CaseJsonErrors, LineColumnSuggestionAndDuplicate) {
+  auto syntax =
+      server::parse_case_json("{\"name\": \"x\",\n \"flume\": {\"length_m\": 4 \"width_m\": 0.3}}");
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_EQ(syntax.error().field, "case_json");
+  EXPECT_NE(syntax.error().message.find("line 2, column 34"), std::string::npos)
+      << syntax.error().message;
+  EXPECT_NE(syntax.error().message.find("\n   \"flume\": {\"length_m\": 4 \"width_m\": 0.3}}\n"),
+            std::string::npos)
+      << syntax.error().message;
+  EXPECT_EQ(syntax.error().message.find("json.exception"), std::string::npos);
+  auto typo = server::parse_case_json(R"({"flume": {"lenght_m": 4}})");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_EQ(typo.error().field, "flume.lenght_m");
+  EXPECT_NE(typo.error().message.find("did you mean `length_m`?"), std::string::npos)
+      << typo.error().message;
+  auto top = server::parse_case_json(R"({"boulder": {}})");
+  ASSERT_FALSE(top.ok());
+  EXPECT_NE(top.error().message.find("did you mean `boulders`?"), std::string::npos);
+  auto far = server::parse_case_json(R"({"flume": {"xyzzy": 1}})");
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("its fields: length_m, width_m"), std::string::npos)
+      << far.error().message;
+  auto twice = server::parse_case_json(R"({"boulders": {"count": 4, "count": 5}})");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_EQ(twice.error().field, "boulders.count");
+  EXPECT_NE(twice.error().message.find("given twice"), std::string::npos);
+  auto deep = server::parse_case_json(
+      R"({"dam": {"material": {"density_kg_m3": 1}}, "seed": 1, "seed": 2})");
+  ASSERT_FALSE(deep.ok());
+  EXPECT_EQ(deep.error().field, "seed");
+  auto empty = server::parse_case_json("  \n");
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.error().message.find("at least {}"), std::string::npos);
+  auto array = server::parse_case_json("[1, 2]");
+  ASSERT_FALSE(array.ok());
+  EXPECT_NE(array.error().message.find("JSON object"), std::string::npos);
+  // camelCase names (proto3 JSON's) are still fields, not typos
+  EXPECT_TRUE(server::parse_case_json(R"({"flume": {"lengthM": 4}})").ok());
+}
+
 }  // namespace
 }  // namespace sabodem

@@ -43,8 +43,9 @@ const std::vector<HelpTopic>& help_topics() {
        "every field's default in its comment). Absent fields take the paper's 1/40 flume values;\n"
        "`sabodem validate CASE` checks a case, names each problem by its field path, prints the\n"
        "time step, steps, memory and design load, and with --output json the case with every\n"
-       "default filled in. Shipped cases: share/sabodem/cases/ (the paper's flume, its 5-seed\n"
-       "ensemble, a small demo).\n"},
+       "default filled in. `sabodem schema` prints the JSON Schema of a case file for editors\n"
+       "(every field, its type and range; unknown fields refused). Shipped cases:\n"
+       "share/sabodem/cases/ (the paper's flume, its 5-seed ensemble, a small demo).\n"},
   };
   return topics;
 }

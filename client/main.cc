@@ -27,6 +27,7 @@
 #include "client/live_view.h"
 #include "client/load_plot.h"
 #include "engine/core/version.h"
+#include "server/case_schema.h"
 #include "server/proto_json.h"
 
 namespace fs = std::filesystem;
@@ -594,6 +595,8 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("case", case_path, "case file")->required();
   std::string topic;
   bool man_sections = false;
+  auto* schema_cmd = app.add_subcommand(
+      "schema", "print the JSON Schema of a case file (for editors and linters)");
   auto* help_cmd =
       app.add_subcommand("help", "sabodem help [TOPIC | COMMAND]: topics or a command's help");
   help_cmd->add_option("topic", topic, "a topic (sabodem help lists them) or a command");
@@ -606,6 +609,10 @@ int main(int argc, char** argv) {
     return code == 0 ? kOk : kUsage;
   }
   if (*help_cmd) return cmd_help(app, topic, man_sections);
+  if (*schema_cmd) {
+    std::fputs(server::case_json_schema().c_str(), stdout);
+    return kOk;
+  }
   std::signal(SIGINT, on_sigint);
   // the in-process server's own log stays out of the way: stderr, warnings only
   spdlog::set_default_logger(spdlog::stderr_color_mt("sabodem"));

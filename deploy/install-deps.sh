@@ -36,6 +36,8 @@ packages=(
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
+  # the case file's JSON Schema checked against the shipped cases
+  python3-jsonschema
   # tests of the deployment: systemd-analyze verify / security on the service unit, the Debian
   # packages (dpkg-shlibdeps reads their dependencies off the binaries)
   systemd dpkg-dev

@@ -13,7 +13,8 @@ add_library(sabodem_server_lib
   server_runtime.cc
   metrics_endpoint.cc
   json_log_formatter.cc
-  proto_json.cc)
+  proto_json.cc
+  case_schema.cc)
 target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)

@@ -9,7 +9,7 @@ _sabodem() {
     words=("${COMP_WORDS[@]}")
     cword=$COMP_CWORD
   fi
-  local commands="run submit watch status list cancel resume delete fetch health validate help"
+  local commands="run submit watch status list cancel resume delete fetch health validate schema help"
   local globals="--server --data-dir --token-file --tls-ca --output --plain --help --version"
   local topics="exit-codes environment results cases"
   case $prev in

@@ -267,6 +267,39 @@ class Cli(unittest.TestCase):
         self.assertIsInstance(job["progress"]["steps"], int)
         self.assertIsInstance(job["progress"]["load_samples"], int)
 
+    def test_case_schema_accepts_every_shipped_case_and_refuses_broken_ones(self):
+        import glob
+        import jsonschema
+        rc, out, err = cli("schema")
+        self.assertEqual(rc, 0, err)
+        schema = json.loads(out)
+        jsonschema.Draft202012Validator.check_schema(schema)
+        validator = jsonschema.Draft202012Validator(schema)
+        shipped = sorted(glob.glob(os.path.join(lib.SOURCE, "cases", "*.json")))
+        self.assertGreaterEqual(len(shipped), 3)
+        for path in shipped + [self.case]:
+            with open(path) as f:
+                case = json.load(f)
+            errors = [e.message for e in validator.iter_errors(case)]
+            self.assertEqual(errors, [], path)
+            self.assertEqual(cli("validate", path, data_dir=f"{self.tmp}/d")[0], 0, path)
+        # broken ones: the schema and the server both refuse each
+        broken = {
+            "unknown field deep": {"dam": {"material": {"densty_kg_m3": 450}}},
+            "unknown top-level": {"boulder": {"count": 10}},
+            "wrong type": {"boulders": {"count": "many"}},
+            "fraction as a count": {"boulders": {"count": 10.5}},
+            "out of range": {"flume": {"slope_deg": 75}},
+            "zero width": {"flume": {"width_m": 0}},
+            "bad enum": {"dam": {"support": "GLUED"}},
+            "boolean as string": {"flow": {"enabled": "yes"}},
+            "list of the wrong thing": {"dam": {"beam_levels": ["top"]}},
+        }
+        for what, case in broken.items():
+            self.assertTrue(list(validator.iter_errors(case)), f"schema accepts {what}")
+            path = lib.write_case(self.tmp, case, "broken.json")
+            self.assertEqual(cli("validate", path, data_dir=f"{self.tmp}/d")[0], 3, what)
+
     def test_help_topics_completion_and_man_pages(self):
         rc, out, _ = cli("help")
         self.assertEqual(rc, 0)

@@ -148,6 +148,7 @@ int cmd_validate(Connection& c, const Globals& g, const std::string& path) {
         e.threads());
     std::printf("  design load  %.2f N (Eq. 24: %s); debris fluid force %.1f N\n",
                 e.design_load_n(), e.design_convention().c_str(), e.fluid_force_n());
+    for (const std::string& n : e.notes()) std::printf("  note         %s\n", n.c_str());
   }
   if (!resp.valid()) {
     std::cerr << "sabodem: " << path << " is not a valid case (" << resp.violations_size()

@@ -250,6 +250,35 @@ std::string case_json_with_provenance(const std::string& text) {
   return j.dump(2) + "\n";
 }
 
+std::vector<std::string> case_notes(const v1::Case& c, const CaseSettings& s) {
+  std::vector<std::string> notes;
+  char buf[256];
+  if (!c.has_dam()) {
+    notes.push_back(
+        "no dam in the case: no dam load is computed (the loads are 0 and the design load is "
+        "the guideline's for the paper's dam height); \"dam\": {} gives the paper's dam");
+    return notes;
+  }
+  const v1::Dam& d = c.dam();
+  if (d.has_clear_gap_m() && d.clear_gap_m() > 0.0 && !d.has_columns_per_face()) {
+    std::snprintf(buf, sizeof(buf),
+                  "dam.columns_per_face = %d: as many as fit dam.width_m %.4g m at "
+                  "dam.clear_gap_m %.4g m (built width %.4g m)",
+                  s.dam.columns_per_face, s.dam.width_m, d.clear_gap_m(),
+                  (s.dam.columns_per_face - 1) * (d.clear_gap_m() + s.dam.pipe_diameter_m) +
+                      s.dam.pipe_diameter_m);
+    notes.push_back(buf);
+  } else if (!(d.has_clear_gap_m() && d.clear_gap_m() > 0.0) && s.dam.columns_per_face > 1) {
+    std::snprintf(buf, sizeof(buf),
+                  "dam.clear_gap_m = %.4g m: %d columns per face spread over dam.width_m %.4g m",
+                  (s.dam.width_m - s.dam.pipe_diameter_m) / (s.dam.columns_per_face - 1) -
+                      s.dam.pipe_diameter_m,
+                  s.dam.columns_per_face, s.dam.width_m);
+    notes.push_back(buf);
+  }
+  return notes;
+}
+
 Result<v1::Case> case_from_spec(const v1::CaseSpec& spec) {
   switch (spec.spec_case()) {
     case v1::CaseSpec::kCase:
@@ -308,6 +337,14 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
     TAKE(d, load_cell_rotational_stiffness_nm_per_rad, o.load_cell_rotational_stiffness_nm_per_rad);
     TAKE(d, base_clearance_m, o.base_clearance_m);
     TAKE(d, rigid, o.rigid);
+    // A gap without a column count: as many columns as fit the dam's width at that gap (what a
+    // designer varying the gap means; the width is the dam's, given or the paper's).
+    if (d.has_clear_gap_m() && d.clear_gap_m() > 0.0 && !d.has_columns_per_face() &&
+        std::isfinite(o.width_m) && std::isfinite(o.pipe_diameter_m) && o.pipe_diameter_m > 0.0) {
+      const double fit =
+          std::floor((o.width_m - o.pipe_diameter_m) / (d.clear_gap_m() + o.pipe_diameter_m)) + 1.0;
+      o.columns_per_face = static_cast<int>(std::clamp(fit, 2.0, 50.0));
+    }
   }
 
   const v1::Boulders& b = c.boulders();

@@ -31,6 +31,10 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations);
 // Settings back to a proto with every field present (ValidateCase's "normalized" case).
 v1::Case to_proto(const CaseSettings& s);
 
+// Values the mapping derived because the case left them out, and what a case without a dam
+// means, one sentence each (ValidateCase's estimate.notes; `sabodem validate` prints them).
+std::vector<std::string> case_notes(const v1::Case& c, const CaseSettings& s);
+
 // All violations of a case: mapping and engine validation together.
 std::vector<Violation> validate(const v1::Case& c, CaseSettings* settings_out);
 

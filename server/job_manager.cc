@@ -560,6 +560,7 @@ Plan JobManager::plan(const v1::Case& c) const {
            static_cast<double>(limits_.max_memory_bytes), "boulders.count", "bytes of memory",
            "fewer boulders or dam elements");
   fill_estimate(*scene, p.settings, p.members, p.job.mutable_estimate());
+  for (const std::string& n : case_notes(c, p.settings)) p.job.mutable_estimate()->add_notes(n);
   for (std::size_t m = 0; m < scene->world->structure().members.size(); ++m) {
     const Member& mem = scene->world->structure().members[m];
     v1::MemberInfo* mi = p.job.add_members();

@@ -67,16 +67,18 @@ def main():
     for gap in args.gaps:
         case = json.loads(json.dumps(base))
         dam = case.setdefault("dam", {})
-        # as many columns as fit the dam's width at this gap (the dam must fit the flume)
-        d, width = dam.get("pipe_diameter_m", 0.015), dam.get("width_m", 0.27)
+        # the gap alone: the server puts as many columns as fit the dam's width at this gap
+        # (and says so in the estimate's notes)
         dam["clear_gap_m"] = gap
-        dam["columns_per_face"] = max(2, int((width - d) // (gap + d)) + 1)
+        dam.pop("columns_per_face", None)
 
         case["name"] = f"{case.get('name', 'case')}-gap-{gap * 1000:.0f}mm"
         spec = service_pb2.CaseSpec(case_json=json.dumps(case).encode())
         job = stub.SubmitCase(service_pb2.SubmitCaseRequest(request_id=case["name"], spec=spec))
         jobs.append((gap, job))
         print(f"gap {gap * 1000:.0f} mm: job {job.id}, design load {job.estimate.design_load_n:.1f} N")
+        for note in job.estimate.notes:
+            print(f"  {note}")
 
     series = {job.id: ([], []) for _, job in jobs}
     done = {job.id: False for _, job in jobs}

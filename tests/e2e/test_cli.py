@@ -207,6 +207,9 @@ class Cli(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stderr)
         self.assertIn("gap 50 mm: peak", p.stdout)
         self.assertIn("gap 90 mm: peak", p.stdout)
+        # the example gives the gap alone: the server fits the columns and says how many
+        self.assertIn("dam.columns_per_face = 4: as many as fit", p.stdout)   # 50 mm
+        self.assertIn("dam.columns_per_face = 3: as many as fit", p.stdout)   # 90 mm
         with open(png, "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 

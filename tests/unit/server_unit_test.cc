@@ -459,5 +459,30 @@ TEST(CaseJsonErrors, LineColumnSuggestionAndDuplicate) {
   EXPECT_TRUE(server::parse_case_json(R"({"flume": {"lengthM": 4}})").ok());
 }
 
+// A gap without a column count: as many columns as fit the dam's width; said in a note, as a
+// case without a dam is.
+TEST(CaseNotes, GapAloneFitsColumnsAndNoDamIsSaid) {
+  auto c = server::parse_case_json(R"({"dam": {"clear_gap_m": 0.05}})");
+  ASSERT_TRUE(c.ok());
+  std::vector<server::Violation> v;
+  const CaseSettings s = server::to_settings(*c, &v);
+  EXPECT_TRUE(v.empty());
+  // (0.27 - 0.015) / (0.05 + 0.015) = 3.9: 3 gaps, 4 columns
+  EXPECT_EQ(s.dam.columns_per_face, 4);
+  EXPECT_DOUBLE_EQ(s.dam.clear_gap_m, 0.05);
+  auto notes = server::case_notes(*c, s);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("dam.columns_per_face = 4"), std::string::npos) << notes[0];
+  auto narrow = server::parse_case_json(R"({"dam": {"clear_gap_m": 0.01}})");
+  EXPECT_EQ(server::to_settings(*narrow, &v).dam.columns_per_face, 11);  // 0.255 / 0.025 = 10.2
+  // a count given is kept, gap or not
+  auto both = server::parse_case_json(R"({"dam": {"clear_gap_m": 0.05, "columns_per_face": 3}})");
+  EXPECT_EQ(server::to_settings(*both, &v).dam.columns_per_face, 3);
+  auto none = server::parse_case_json("{}");
+  const auto nn = server::case_notes(*none, server::to_settings(*none, &v));
+  ASSERT_EQ(nn.size(), 1u);
+  EXPECT_NE(nn[0].find("no dam load is computed"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sabodem

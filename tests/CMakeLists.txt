@@ -151,3 +151,8 @@ if(SABODEM_BUILD_SERVER)
       ${CMAKE_CURRENT_BINARY_DIR}/kubernetes-validate)
   set_tests_properties(install.kubernetes_manifests_validate PROPERTIES LABELS install TIMEOUT 300)
 endif()
+
+# docs/case-reference.md is generated from case.proto (tools/case_reference.py): it must be current
+add_test(NAME docs.case_reference_is_current
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/case_reference.py --check)
+set_tests_properties(docs.case_reference_is_current PROPERTIES LABELS unit TIMEOUT 60)

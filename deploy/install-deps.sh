@@ -38,6 +38,8 @@ packages=(
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
   # the case file's JSON Schema checked against the shipped cases
   python3-jsonschema
+  # the Python package (client/python): built with Debian's pip and setuptools, loads() as pandas
+  python3-pip python3-setuptools python3-wheel python3-pandas
   # tests of the deployment: systemd-analyze verify / security on the service unit, the Debian
   # packages (dpkg-shlibdeps reads their dependencies off the binaries)
   systemd dpkg-dev

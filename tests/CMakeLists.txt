@@ -82,6 +82,10 @@ if(SABODEM_BUILD_SERVER)
     SABODEM_SOURCE_DIR=${PROJECT_SOURCE_DIR})
   add_test(NAME python_client COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_python_client.py)
   set_tests_properties(python_client PROPERTIES LABELS service ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300)
+  # the Python package (client/python, sabodem_client): pip-installed into a temporary directory,
+  # then run against a real server (Debian's python3-pip, python3-pandas)
+  add_test(NAME python_package COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_python_package.py)
+  set_tests_properties(python_package PROPERTIES LABELS service ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300)
   foreach(t local_and_remote_runs_give_identical_loads_csv every_exit_code
             watch_resumes_after_the_server_restarts results_open_in_paraview_and_the_plot_is_an_image
             live_view_in_a_terminal_and_plain_when_piped json_output_for_scripts

@@ -2,9 +2,12 @@
 """Design-office example: how does the column gap change the load on the dam?
 
 Submits one case per clear gap to a sabodem-server, streams the load histories of all of them at
-once, and plots them live side by side against the design load (matplotlib). Uses only Debian's
-packages: python3-grpcio, python3-protobuf, python3-matplotlib, and protoc with grpc_python_plugin
-(protobuf-compiler-grpc) to make the stubs from proto/ the first time it runs.
+once, and plots them live side by side against the design load (matplotlib). It talks to the
+server through the Python package sabodem_client (client/python): run from a checkout, it builds
+the package from client/python into a temporary directory first (its gRPC stubs from proto/, with
+Debian's protoc and grpc_python_plugin: no installation needed); elsewhere it uses the installed
+package. Debian's packages: python3-grpcio, python3-protobuf, python3-matplotlib, and to build the
+package protobuf-compiler, protobuf-compiler-grpc and golang-github-gogo-googleapis-dev.
 
     sabodem-server --listen 127.0.0.1:50051 --data-dir /tmp/sabodem &
     client/examples/column_gap_study.py --server 127.0.0.1:50051 --gaps 0.05 0.07 0.09 \
@@ -13,9 +16,11 @@ packages: python3-grpcio, python3-protobuf, python3-matplotlib, and protoc with 
 --quick runs a small, fast variant of the case (a few dozen boulders, 1 s) to try it out.
 """
 import argparse
+import atexit
+import importlib.util
 import json
 import os
-import subprocess
+import shutil
 import sys
 import tempfile
 import threading
@@ -24,16 +29,21 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
 
 
-def stubs():
-    out = os.path.join(tempfile.gettempdir(), "sabodem-py-stubs")
-    if not os.path.exists(os.path.join(out, "sabodem", "v1", "service_pb2_grpc.py")):
-        os.makedirs(out, exist_ok=True)
-        subprocess.run(["protoc", f"--proto_path={REPO}/proto", f"--python_out={out}",
-                        f"--grpc_out={out}", "--plugin=protoc-gen-grpc=/usr/bin/grpc_python_plugin",
-                        "sabodem/v1/case.proto", "sabodem/v1/service.proto"], check=True)
-        for d in ("sabodem", os.path.join("sabodem", "v1")):
-            open(os.path.join(out, d, "__init__.py"), "a").close()
-    sys.path.insert(0, out)
+def load_sabodem_client():
+    """sabodem_client built from the checkout's client/python into a temporary directory (its own
+    build helper, build_stubs.py), or the installed package when this file is not in a checkout."""
+    helper = os.path.join(REPO, "client", "python", "build_stubs.py")
+    if os.path.exists(helper):
+        sys.dont_write_bytecode = True  # nothing written into the source tree
+        spec = importlib.util.spec_from_file_location("sabodem_build_stubs", helper)
+        build_stubs = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(build_stubs)
+        out = tempfile.mkdtemp(prefix="sabodem-client-")
+        atexit.register(shutil.rmtree, out, True)
+        build_stubs.build(out)
+        sys.path.insert(0, out)
+    import sabodem_client
+    return sabodem_client
 
 
 def main():
@@ -46,9 +56,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="a small, fast variant of the case")
     args = ap.parse_args()
 
-    stubs()
-    import grpc
-    from sabodem.v1 import service_pb2, service_pb2_grpc
+    sabodem_client = load_sabodem_client()
     import matplotlib
     if args.png:
         matplotlib.use("Agg")
@@ -61,7 +69,7 @@ def main():
                      "flow": {"enabled": False},
                      "output": {"end_time_s": 1.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0}})
         base["dam"] = {"upstream_face_x_m": 1.0, "column_elements": 4, "beam_elements": 1}
-    stub = service_pb2_grpc.SimulationStub(grpc.insecure_channel(args.server))
+    client = sabodem_client.Client(args.server)
 
     jobs = []
     for gap in args.gaps:
@@ -73,27 +81,26 @@ def main():
         dam.pop("columns_per_face", None)
 
         case["name"] = f"{case.get('name', 'case')}-gap-{gap * 1000:.0f}mm"
-        spec = service_pb2.CaseSpec(case_json=json.dumps(case).encode())
-        job = stub.SubmitCase(service_pb2.SubmitCaseRequest(request_id=case["name"], spec=spec))
+        job = client.submit(case, request_id=case["name"])
         jobs.append((gap, job))
-        print(f"gap {gap * 1000:.0f} mm: job {job.id}, design load {job.estimate.design_load_n:.1f} N")
-        for note in job.estimate.notes:
+        print(f"gap {gap * 1000:.0f} mm: job {job.id}, design load {job.estimate['design_load_n']:.1f} N")
+        for note in job.estimate["notes"]:
             print(f"  {note}")
 
     series = {job.id: ([], []) for _, job in jobs}
     done = {job.id: False for _, job in jobs}
 
-    def follow(job_id):
-        for batch in stub.StreamLoads(service_pb2.StreamLoadsRequest(id=job_id)):
-            t, y = series[job_id]
-            for s in batch.samples:
+    def follow(job):
+        # live samples; a dropped connection is resumed where it broke off
+        t, y = series[job.id]
+        try:
+            for s in job.watch():
                 t.append(s.t_s)
                 y.append(s.load_cell_n)
-            if batch.end_of_stream:
-                break
-        done[job_id] = True
+        finally:
+            done[job.id] = True
 
-    threads = [threading.Thread(target=follow, args=(j.id,), daemon=True) for _, j in jobs]
+    threads = [threading.Thread(target=follow, args=(j,), daemon=True) for _, j in jobs]
     for th in threads:
         th.start()
 
@@ -102,7 +109,7 @@ def main():
     lines = []
     for ax, (gap, job) in zip(axes, jobs):
         (line,) = ax.plot([], [], lw=1.2, label="load cell")
-        ax.axhline(job.estimate.design_load_n, color="saddlebrown", ls="--", label="design load (Eq. 24)")
+        ax.axhline(job.estimate["design_load_n"], color="saddlebrown", ls="--", label="design load (Eq. 24)")
         ax.set_title(f"clear gap {gap * 1000:.0f} mm")
 
         ax.set_xlabel("time [s]")
@@ -125,17 +132,25 @@ def main():
         line.set_data(*series[jid])
         ax.relim()
         ax.autoscale_view()
+    failed = False
     for gap, job in jobs:
-        s = stub.GetJob(service_pb2.GetJobRequest(id=job.id)).summary
-        print(f"gap {gap * 1000:.0f} mm: peak {s.peak_load_n:.1f} N, plateau {s.plateau_load_n:.1f} N, "
-              f"passed {s.passed_boulders}, trapped {s.trapped_boulders}")
+        try:
+            s = job.wait().summary()
+        except sabodem_client.SabodemError as e:  # JobFailed, or a job that did not succeed
+            print(f"gap {gap * 1000:.0f} mm: {e}")
+            failed = True
+            continue
+        print(f"gap {gap * 1000:.0f} mm: peak {s['peak_load_n']:.1f} N, plateau {s['plateau_load_n']:.1f} N, "
+              f"passed {s['passed_boulders']}, trapped {s['trapped_boulders']}")
     fig.tight_layout()
     if args.png:
         fig.savefig(args.png, dpi=100)
         print("figure:", args.png)
     else:
         plt.show()
+    client.close()
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -172,6 +172,13 @@ StrictJson strict_json(const std::string& text) {
     out.field = "case_json";
     out.error = "not valid JSON: " + m + excerpt(text, e.byte);
     return out;
+  } catch (const nlohmann::json::exception& e) {
+    // the parser's other refusals (a number beyond a double: "number overflow parsing '1e400'")
+    std::string m = e.what();
+    if (const std::size_t at = m.find("] "); at != std::string::npos) m = m.substr(at + 2);
+    out.field = "case_json";
+    out.error = "not valid JSON: " + m;
+    return out;
   }
   if (!duplicate.empty()) {
     out.field = duplicate;

@@ -455,6 +455,11 @@ TEST(CaseJsonErrors, LineColumnSuggestionAndDuplicate) {
   auto array = server::parse_case_json("[1, 2]");
   ASSERT_FALSE(array.ok());
   EXPECT_NE(array.error().message.find("JSON object"), std::string::npos);
+  // a number no double holds is refused, not thrown (found by fuzz_case_json)
+  auto huge = server::parse_case_json(R"({"flume": {"length_m": 1e400}})");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_EQ(huge.error().field, "case_json");
+  EXPECT_NE(huge.error().message.find("1e400"), std::string::npos) << huge.error().message;
   // camelCase names (proto3 JSON's) are still fields, not typos
   EXPECT_TRUE(server::parse_case_json(R"({"flume": {"lengthM": 4}})").ok());
 }

@@ -239,6 +239,20 @@ class Client:
                     continue
                 raise from_rpc_error(e, self.server) from None
 
+    def _retry_or_raise(self, lost_since: Optional[float], err: Optional[grpc.RpcError],
+                        what: str) -> float:
+        """After a broken stream: when it has been broken for more than retry_s, raise (the last
+        error, or Unreachable); otherwise wait half a second. Returns when the break began."""
+        now = time.monotonic()
+        lost_since = lost_since or now
+        if now - lost_since > self.retry_s:
+            if err is not None:
+                raise from_rpc_error(err, self.server) from None
+            raise Unreachable(f"lost {what} at {self.server} for more than {self.retry_s:g} s",
+                              "UNAVAILABLE")
+        time.sleep(0.5)
+        return lost_since
+
     def _load_batches(self, job_id: str, from_seq: int, with_members: bool, follow: bool,
                       max_batch: int = 0) -> Iterator[Any]:
         """LoadBatch messages from from_seq on; with follow, reconnects after a break (from the
@@ -267,14 +281,7 @@ class Client:
                 err = e
             finally:
                 call.cancel()
-            now = time.monotonic()
-            lost_since = lost_since or now
-            if now - lost_since > self.retry_s:
-                if err is not None:
-                    raise from_rpc_error(err, self.server) from None
-                raise Unreachable(f"lost the stream of {job_id} at {self.server} for more than "
-                                  f"{self.retry_s:g} s", "UNAVAILABLE")
-            time.sleep(0.5)
+            lost_since = self._retry_or_raise(lost_since, err, f"the stream of {job_id}")
 
     # --- the API ------------------------------------------------------------------------------
 
@@ -432,14 +439,7 @@ class Job:
                 call.cancel()
             if self.state.final:
                 break
-            now = time.monotonic()
-            lost_since = lost_since or now
-            if now - lost_since > c.retry_s:
-                if err is not None:
-                    raise from_rpc_error(err, c.server) from None
-                raise Unreachable(f"lost job {self.id} at {c.server} for more than "
-                                  f"{c.retry_s:g} s", "UNAVAILABLE")
-            time.sleep(0.5)
+            lost_since = c._retry_or_raise(lost_since, err, f"job {self.id}")
         self.refresh()  # WatchJob's events leave out the members; GetJob has everything
         if self.state == JobState.FAILED:
             raise JobFailed(self, self.error)

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "client/force_unit.h"
 #include "server/proto_json.h"
 
 namespace sabodem::cli {
@@ -82,10 +83,10 @@ std::string LiveView::progress_line() const {
   const double load = latest_load_;
 
   // the state first: a narrow terminal cuts the end of the line, never the state
-  std::snprintf(buf, sizeof(buf),
-                "%-9s [%s] %5.1f%%  t %6.3f/%.2f s  %6.0f steps/s  ETA %-6s %7.2f N",
+  std::snprintf(buf, sizeof(buf), "%-9s [%s] %5.1f%%  t %6.3f/%.2f s  %6.0f steps/s  ETA %-6s %10s",
                 v1::JobState_Name(job_.state()).c_str(), bar.c_str(), 100.0 * p.fraction(),
-                p.sim_time_s(), p.end_time_s(), p.steps_per_s(), duration(p.eta_s()).c_str(), load);
+                p.sim_time_s(), p.end_time_s(), p.steps_per_s(), duration(p.eta_s()).c_str(),
+                format_force(load, force_unit_for(std::max(design_, load))).c_str());
 
   return buf;
 }
@@ -99,7 +100,8 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
   const double tmax = std::max(job_.progress().end_time_s(), t_.empty() ? 1.0 : t_.back());
   double ymax = std::max(design_ * 1.2, 1.0);
   for (double v : load_) ymax = std::max(ymax, v);
-  ymax = std::ceil(ymax / 10.0) * 10.0;
+  const ForceUnit unit = force_unit_for(ymax);
+  ymax = std::ceil(ymax * unit.per_newton / 10.0) * 10.0 / unit.per_newton;
   std::vector<std::string> grid(static_cast<std::size_t>(plot_h), std::string(plot_w, ' '));
   auto row_of = [&](double y) {
     const int r =
@@ -121,7 +123,7 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
   char label[16];
   for (int r = 0; r < plot_h; ++r) {
     const double y = ymax * (plot_h - 1 - r) / (plot_h - 1);
-    std::snprintf(label, sizeof(label), "%6.0f N |", y);
+    std::snprintf(label, sizeof(label), "%6.0f %-2s|", y * unit.per_newton, unit.name);
     out.push_back((r % 3 == 0 ? std::string(label) : std::string("         |")) + grid[r]);
   }
   out.push_back("         +" + std::string(static_cast<std::size_t>(plot_w), '-'));
@@ -130,11 +132,11 @@ std::vector<std::string> LiveView::frame(int width, int height) const {
   out.push_back("         0 s" +
                 std::string(static_cast<std::size_t>(std::max(1, plot_w - 8)), ' ') + axis);
   char legend[128];
-  std::snprintf(legend, sizeof(legend), "         * %s    - - design load (Eq. 24) %.1f N",
+  std::snprintf(legend, sizeof(legend), "         * %s    - - design load (Eq. 24) %s",
                 measured_ == "eq20"   ? "Eq. 20"
                 : measured_ == "eq23" ? "Eq. 23"
                                       : "load cell",
-                design_);
+                format_force(design_, unit, 1).c_str());
   out.push_back(legend);
   return out;
 }

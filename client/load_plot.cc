@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "client/force_unit.h"
+
 namespace sabodem::cli {
 namespace {
 
@@ -148,7 +150,7 @@ void draw(cairo_t* cr, const PlotSpec& s) {
   };
   for (const PlotSeries& p : s.series) legend(p.label, p.r, p.g, p.b, p.dashed);
   if (s.design_load > 0.0) {
-    std::snprintf(buf, sizeof(buf), " %.1f N", s.design_load);
+    std::snprintf(buf, sizeof(buf), " %.1f %s", s.design_load, s.force_unit.c_str());
     legend(s.design_label + buf, 0.6, 0.3, 0.05, true);
   }
 }
@@ -193,6 +195,22 @@ std::string write_plot(const PlotSpec& spec, const std::string& path) {
     err = "cannot write " + path;
   cairo_surface_destroy(surf);
   return err;
+}
+
+void in_force_unit(PlotSpec* spec) {
+  double largest = spec->design_load;
+  for (const PlotSeries& s : spec->series)
+    for (double y : s.y) largest = std::max(largest, std::abs(y));
+  const ForceUnit u = force_unit_for(largest);
+  if (u.per_newton == 1.0) return;
+  for (PlotSeries& s : spec->series) {
+    for (double& y : s.y) y *= u.per_newton;
+    for (double& d : s.sd) d *= u.per_newton;
+  }
+  spec->design_load *= u.per_newton;
+  spec->force_unit = u.name;
+  const std::size_t at = spec->y_label.rfind("[N]");
+  if (at != std::string::npos) spec->y_label.replace(at, 3, std::string("[") + u.name + "]");
 }
 
 std::string plot_from_results(const std::string& dir, const std::string& title, double design_load,
@@ -246,7 +264,7 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
     for (std::size_t i = 0; i + 1 < out->series.size(); ++i)
       out->series[i].label += ", first member";
   }
-
+  in_force_unit(out);
   return "";
 }
 
@@ -289,6 +307,7 @@ std::string member_plot_from_results(const std::string& dir, const std::string& 
     out->series.push_back(s);
     ++k;
   }
+  in_force_unit(out);
   return "";
 }
 

@@ -21,6 +21,7 @@ struct PlotSpec {
   std::string title;
   std::string x_label = "time [s]";
   std::string y_label = "load [N]";
+  std::string force_unit = "N";  // of y and design_load (see in_force_unit)
   std::vector<PlotSeries> series;
   double design_load = 0.0;  // > 0: a horizontal line
   std::string design_label = "design load (Eq. 24)";
@@ -29,6 +30,10 @@ struct PlotSpec {
 
 // Writes path (.png or .svg by extension). Returns an error message, empty on success.
 std::string write_plot(const PlotSpec& spec, const std::string& path);
+
+// Shows the forces in the unit of their size (N, kN, MN; client/force_unit.h): scales every
+// series and the design load, and names the unit in y_label ("load [kN]").
+void in_force_unit(PlotSpec* spec);
 
 // Reads loads.csv (and loads_band.csv when present) from a results folder into a plot spec.
 std::string plot_from_results(const std::string& dir, const std::string& title, double design_load,

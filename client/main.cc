@@ -23,6 +23,7 @@
 
 #include "client/connection.h"
 #include "client/exit_codes.h"
+#include "client/force_unit.h"
 #include "client/help_topics.h"
 #include "client/live_view.h"
 #include "client/load_plot.h"
@@ -340,6 +341,42 @@ int watch(Connection& c, const Globals& g, const std::string& id, OnInterrupt on
 }
 
 // ---- fetch ----
+// The summary's figures for a person: in the unit of their scale, and a figure the run did
+// not reach as absent with the reason, never 0.
+void print_figures(const v1::Summary& s) {
+  const ForceUnit u = force_unit_for(std::max(s.peak_load_n(), s.design_load_n()));
+  auto figure = [&](const char* key, bool has, double v) {
+    if (has) return format_force(v, u);
+    for (const v1::AbsentFigure& a : s.absent())
+      if (a.figure() == key) return "absent (" + a.reason() + ")";
+    return std::string("absent (not computed)");
+  };
+  if (s.has_front_arrival_s())
+    std::printf(
+        "  front reached the dam at %.3f s; load at front + %.3g s %s\n", s.front_arrival_s(),
+        s.load_after_front_s(),
+        figure("load_after_front_n", s.has_load_after_front_n(), s.load_after_front_n()).c_str());
+  else
+    std::printf("  front: %s\n", figure("front_arrival_s", false, 0).c_str());
+  std::printf("  peak %s at %.2f s; plateau (front + %.3g to %.3g s) %s\n",
+              format_force(s.peak_load_n(), u).c_str(), s.peak_time_s(), s.plateau_from_s(),
+              s.plateau_to_s(),
+              figure("plateau_load_n", s.has_plateau_load_n(), s.plateau_load_n()).c_str());
+  if (s.has_plateau_by_method_n()) {
+    const v1::PlateauByMethod& m = s.plateau_by_method_n();
+    std::printf("  plateau by method: Eq.20 %s, Eq.21 %s, Eq.23 %s, load cell %s\n",
+                format_force(m.eq20(), u).c_str(), format_force(m.eq21(), u).c_str(),
+                format_force(m.eq23(), u).c_str(), format_force(m.load_cell(), u).c_str());
+  }
+  if (s.has_design_ratio())
+    std::printf("  design load (Eq. 24) %s: plateau / design = %.2f\n",
+                format_force(s.design_load_n(), u).c_str(), s.design_ratio());
+  else
+    std::printf("  design load (Eq. 24) %s: plateau / design %s\n",
+                format_force(s.design_load_n(), u).c_str(),
+                figure("design_ratio", false, 0).c_str());
+}
+
 int fetch(Connection& c, const Globals& g, const std::string& id, const std::string& out_dir) {
   v1::Job job;
   if (const grpc::Status st = get_job(c, id, &job); !st.ok())
@@ -400,15 +437,7 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
   } else {
     std::printf("results of %s in %s (%zu files, plot loads.png)\n", id.c_str(), dir.c_str(),
                 files);
-    std::printf("  front reached the dam at %.3f s; load at front + 1 s %.2f N\n",
-                s.front_arrival_s(), s.load_at_front_plus_1s_n());
-    std::printf("  peak %.2f N at %.2f s; plateau (front+3..5 s) %.2f N\n", s.peak_load_n(),
-                s.peak_time_s(), s.plateau_load_n());
-    std::printf("  plateau by method: Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f N\n",
-                s.plateau_by_method_n().eq20(), s.plateau_by_method_n().eq21(),
-                s.plateau_by_method_n().eq23(), s.plateau_by_method_n().load_cell());
-    std::printf("  design load (Eq. 24) %.2f N: plateau / design = %.2f\n", s.design_load_n(),
-                s.design_ratio());
+    print_figures(s);
     std::printf(
         "  boulders trapped %lld, passed %lld; dt %.3g s (inner %.3g s x %d), %lld steps, "
         "%.0f s wall\n",

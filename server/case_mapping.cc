@@ -260,6 +260,15 @@ std::string case_json_with_provenance(const std::string& text) {
 std::vector<std::string> case_notes(const v1::Case& c, const CaseSettings& s) {
   std::vector<std::string> notes;
   char buf[256];
+  const v1::Figures& fg = c.figures();
+  if (!(fg.has_load_after_front_s() && fg.has_plateau_from_s() && fg.has_plateau_to_s()) &&
+      std::abs(s.boulders.diameter_max_m - paper_flume_case().boulders.diameter_max_m) > 1e-12) {
+    std::snprintf(buf, sizeof(buf),
+                  "figures: load at front + %.3g s, plateau over front + %.3g to %.3g s (the "
+                  "paper's 1, 3, 5 s scaled by sqrt(boulders.diameter_max_m / 0.04 m))",
+                  s.figures.load_after_front_s, s.figures.plateau_from_s, s.figures.plateau_to_s);
+    notes.push_back(buf);
+  }
   if (!c.has_dam()) {
     notes.push_back(
         "no dam in the case: no dam load is computed (the loads are 0 and the design load is "
@@ -267,6 +276,19 @@ std::vector<std::string> case_notes(const v1::Case& c, const CaseSettings& s) {
     return notes;
   }
   const v1::Dam& d = c.dam();
+  if (!d.has_upstream_face_x_m() && c.flume().has_length_m()) {
+    std::snprintf(buf, sizeof(buf),
+                  "dam.upstream_face_x_m = %.4g m: as far from the flume's end as the paper's dam "
+                  "(flume.length_m %.4g m)",
+                  s.dam.upstream_face_x_m, s.flume.length_m);
+    notes.push_back(buf);
+  }
+  if (!d.has_width_m() && c.flume().has_width_m()) {
+    std::snprintf(buf, sizeof(buf),
+                  "dam.width_m = %.4g m: the flume's width %.4g m less the paper's wall clearance",
+                  s.dam.width_m, s.flume.width_m);
+    notes.push_back(buf);
+  }
   if (d.has_clear_gap_m() && d.clear_gap_m() > 0.0 && !d.has_columns_per_face()) {
     std::snprintf(buf, sizeof(buf),
                   "dam.columns_per_face = %d: as many as fit dam.width_m %.4g m at "
@@ -344,6 +366,14 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
     TAKE(d, load_cell_rotational_stiffness_nm_per_rad, o.load_cell_rotational_stiffness_nm_per_rad);
     TAKE(d, base_clearance_m, o.base_clearance_m);
     TAKE(d, rigid, o.rigid);
+    // A flume of other dimensions with the dam's left to the defaults: place and size the dam as
+    // the paper's sits in its flume (face 0.15 m before the end, 15 mm from each wall), not at
+    // the paper's coordinates, which may lie outside a shorter flume or leave a wide one open.
+    const CaseSettings paper = paper_flume_case();
+    if (!d.has_upstream_face_x_m() && f.has_length_m())
+      o.upstream_face_x_m = s.flume.length_m - (paper.flume.length_m - paper.dam.upstream_face_x_m);
+    if (!d.has_width_m() && f.has_width_m())
+      o.width_m = s.flume.width_m - (paper.flume.width_m - paper.dam.width_m);
     // A gap without a column count: as many columns as fit the dam's width at that gap (what a
     // designer varying the gap means; the width is the dam's, given or the paper's).
     if (d.has_clear_gap_m() && d.clear_gap_m() > 0.0 && !d.has_columns_per_face() &&
@@ -410,6 +440,21 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(o, sample_interval_s, s.output.sample_interval_s);
   TAKE(o, snapshot_interval_s, s.output.snapshot_interval_s);
   TAKE(o, checkpoint_interval_s, s.output.checkpoint_interval_s);
+
+  // The paper's figure times scaled by Froude similarity to the scene's length (its largest
+  // boulder): the same physical moment of the flow at any scale (case.proto Figures).
+  const double froude =
+      std::isfinite(s.boulders.diameter_max_m) && s.boulders.diameter_max_m > 0.0
+          ? std::sqrt(s.boulders.diameter_max_m / paper_flume_case().boulders.diameter_max_m)
+          : 1.0;
+  SummaryWindows& fw = s.figures;
+  fw.load_after_front_s *= froude;
+  fw.plateau_from_s *= froude;
+  fw.plateau_to_s *= froude;
+  const v1::Figures& fg = c.figures();
+  TAKE(fg, load_after_front_s, fw.load_after_front_s);
+  TAKE(fg, plateau_from_s, fw.plateau_from_s);
+  TAKE(fg, plateau_to_s, fw.plateau_to_s);
 
   const v1::Design& d = c.design();
   TAKE(d, internal_friction_deg, s.design.internal_friction_deg);
@@ -526,6 +571,10 @@ v1::Case to_proto(const CaseSettings& s) {
   d->set_debris_unit_weight_n_m3(s.design.debris_unit_weight_n_m3);
   d->set_flow_depth_m(s.design.flow_depth_m);
   d->set_flow_velocity_mps(s.design.flow_velocity_mps);
+  v1::Figures* fg = c.mutable_figures();
+  fg->set_load_after_front_s(s.figures.load_after_front_s);
+  fg->set_plateau_from_s(s.figures.plateau_from_s);
+  fg->set_plateau_to_s(s.figures.plateau_to_s);
   return c;
 }
 

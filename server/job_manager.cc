@@ -1056,7 +1056,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
                    e->job.id(), m, obs.checkpoints,
                    static_cast<double>(obs.checkpoint_bytes) / (1 << 20), obs.checkpoint_s);
     MemberResult r;
-    r.summary = obs.history.summary();
+    r.summary = obs.history.summary(s.figures);
     count_boulders(w, s, r.trapped, r.passed);
     r.steps = w.steps();
     done.push_back(r);
@@ -1077,21 +1077,37 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     const LoadSummary& ls = summaries[m];
     v1::Summary out;
     out.set_front_arrived(ls.front_arrived);
-    out.set_front_arrival_s(ls.front_arrival_s);
-    out.set_load_at_front_plus_1s_n(ls.load_at_front_plus_1s_n);
     out.set_peak_load_n(ls.peak_load_n);
     out.set_peak_time_s(ls.peak_time_s);
-    out.set_plateau_load_n(ls.plateau_load_n);
-    out.set_plateau_sd_n(ls.plateau_sd_n);
     out.set_plateau_complete(ls.plateau_complete);
-    v1::PlateauByMethod* pm = out.mutable_plateau_by_method_n();
-    pm->set_eq20(ls.plateau_contact_n);
-    pm->set_eq21(ls.plateau_shear_n);
-    pm->set_eq23(ls.plateau_total_n);
-    pm->set_load_cell(ls.plateau_load_cell_n);
+    out.set_load_after_front_s(ls.windows.load_after_front_s);
+    out.set_plateau_from_s(ls.windows.plateau_from_s);
+    out.set_plateau_to_s(ls.windows.plateau_to_s);
+    // a figure the run did not reach stays unset (absent in summary.json), its reason beside it
+    if (ls.front_arrived) out.set_front_arrival_s(ls.front_arrival_s);
+    if (ls.has_load_after_front) out.set_load_after_front_n(ls.load_after_front_n);
+    if (ls.plateau_complete) {
+      out.set_plateau_load_n(ls.plateau_load_n);
+      out.set_plateau_sd_n(ls.plateau_sd_n);
+      v1::PlateauByMethod* pm = out.mutable_plateau_by_method_n();
+      pm->set_eq20(ls.plateau_contact_n);
+      pm->set_eq21(ls.plateau_shear_n);
+      pm->set_eq23(ls.plateau_total_n);
+      pm->set_load_cell(ls.plateau_load_cell_n);
+      if (design.sediment_load_n > 0.0)
+        out.set_design_ratio(ls.plateau_load_n / design.sediment_load_n);
+    }
+    for (const auto& [figure, why] : absent_figures(ls)) {
+      v1::AbsentFigure* a = out.add_absent();
+      a->set_figure(figure);
+      a->set_reason(why);
+    }
     out.set_design_load_n(design.sediment_load_n);
-    out.set_design_ratio(design.sediment_load_n > 0.0 ? ls.plateau_load_n / design.sediment_load_n
-                                                      : 0.0);
+    if (design.sediment_load_n <= 0.0 && ls.plateau_complete) {
+      v1::AbsentFigure* a = out.add_absent();
+      a->set_figure("design_ratio");
+      a->set_reason("the design load is 0 (no dam height to load)");
+    }
     out.set_fluid_force_n(design.fluid_force_n);
     out.set_trapped_boulders(trapped[m]);
     out.set_passed_boulders(passed[m]);
@@ -1108,36 +1124,55 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     const google::protobuf::Descriptor* d = v1::Summary::descriptor();
     const google::protobuf::Reflection* r = v1::Summary::GetReflection();
     v1::Summary mean = all[0], sd;
-    auto mean_sd = [&](auto get, auto set_mean, auto set_sd) {
+    // A figure some members lack (their run ended before its window) is the mean of those that
+    // have it; absent when none has it. The standard deviation needs two.
+    auto mean_sd = [&](auto has, auto get, auto set_mean, auto set_sd) {
       double s1 = 0, s2 = 0;
+      int k = 0;
       for (const v1::Summary& x : all) {
+        if (!has(x)) continue;
+        ++k;
         s1 += get(x);
         s2 += get(x) * get(x);
       }
-      const double mu = s1 / members;
+      if (k == 0) return;
+      const double mu = s1 / k;
       set_mean(mu);
-      set_sd(std::sqrt(std::max(0.0, (s2 - members * mu * mu) / (members - 1))));
+      if (k > 1) set_sd(std::sqrt(std::max(0.0, (s2 - k * mu * mu) / (k - 1))));
     };
     for (int f = 0; f < d->field_count(); ++f) {
       const google::protobuf::FieldDescriptor* fd = d->field(f);
+      auto has = [&](const v1::Summary& x) { return !fd->has_presence() || r->HasField(x, fd); };
       if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) {
-        mean_sd([&](const v1::Summary& x) { return r->GetDouble(x, fd); },
-                [&](double v) { r->SetDouble(&mean, fd, v); },
-                [&](double v) { r->SetDouble(&sd, fd, v); });
+        mean_sd(
+            has, [&](const v1::Summary& x) { return r->GetDouble(x, fd); },
+            [&](double v) { r->SetDouble(&mean, fd, v); },
+            [&](double v) { r->SetDouble(&sd, fd, v); });
       } else if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_INT64) {
-        mean_sd([&](const v1::Summary& x) { return static_cast<double>(r->GetInt64(x, fd)); },
-                [&](double v) { r->SetInt64(&mean, fd, std::llround(v)); },
-                [&](double v) { r->SetInt64(&sd, fd, std::llround(v)); });
+        mean_sd(
+            has, [&](const v1::Summary& x) { return static_cast<double>(r->GetInt64(x, fd)); },
+            [&](double v) { r->SetInt64(&mean, fd, std::llround(v)); },
+            [&](double v) { r->SetInt64(&sd, fd, std::llround(v)); });
       }
     }
     const google::protobuf::Descriptor* pd = v1::PlateauByMethod::descriptor();
     for (int f = 0; f < pd->field_count(); ++f) {
       const google::protobuf::FieldDescriptor* fd = pd->field(f);
       const google::protobuf::Reflection* pr = v1::PlateauByMethod::GetReflection();
-      mean_sd([&](const v1::Summary& x) { return pr->GetDouble(x.plateau_by_method_n(), fd); },
+      mean_sd([&](const v1::Summary& x) { return x.has_plateau_by_method_n(); },
+              [&](const v1::Summary& x) { return pr->GetDouble(x.plateau_by_method_n(), fd); },
               [&](double v) { pr->SetDouble(mean.mutable_plateau_by_method_n(), fd, v); },
               [&](double v) { pr->SetDouble(sd.mutable_plateau_by_method_n(), fd, v); });
     }
+    // the ensemble's absences: a figure no member has keeps the first reason given for it
+    mean.clear_absent();
+    std::set<std::string> said;
+    for (const v1::Summary& x : all)
+      for (const v1::AbsentFigure& a : x.absent()) {
+        const google::protobuf::FieldDescriptor* fd = d->FindFieldByName(a.figure());
+        const bool in_mean = fd && !fd->is_repeated() && r->HasField(mean, fd);
+        if (!in_mean && said.insert(a.figure()).second) *mean.add_absent() = a;
+      }
     summary = mean;
     *summary.mutable_ensemble_sd() = sd;
   }

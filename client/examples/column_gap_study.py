@@ -140,7 +140,11 @@ def main():
             print(f"gap {gap * 1000:.0f} mm: {e}")
             failed = True
             continue
-        print(f"gap {gap * 1000:.0f} mm: peak {s['peak_load_n']:.1f} N, plateau {s['plateau_load_n']:.1f} N, "
+        # a figure the run did not reach is absent from the summary, with the reason in "absent"
+        why = {a["figure"]: a["reason"] for a in s.get("absent", [])}
+        plateau = (f"{s['plateau_load_n']:.1f} N" if "plateau_load_n" in s
+                   else f"absent ({why.get('plateau_load_n', 'not computed')})")
+        print(f"gap {gap * 1000:.0f} mm: peak {s['peak_load_n']:.1f} N, plateau {plateau}, "
               f"passed {s['passed_boulders']}, trapped {s['trapped_boulders']}")
     fig.tight_layout()
     if args.png:

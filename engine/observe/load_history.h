@@ -1,10 +1,14 @@
 // The load history of a run and the figures a designer reads off it (the summary): when the
-// debris front reached the dam, the load one second later, the peak, and the plateau, the mean
-// over front + 3 s to front + 5 s of the load as the experiment measured it (the load cell when the
-// dam is hung, Eq. 23 otherwise), for every evaluation method.
+// debris front reached the dam, the load some time later, the peak, and the plateau, the mean
+// over a window after the front of the load as the experiment measured it (the load cell when the
+// dam is hung, Eq. 23 otherwise), for every evaluation method. A figure the run did not reach is
+// absent with a reason, never 0: a 0 N plateau reads as a result.
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "engine/core/state_archive.h"
@@ -21,20 +25,36 @@ struct LoadPoint {
   std::size_t structure_contacts = 0;
 };
 
+// When the figures are read, in seconds after the front (the paper's 1, 3, 5 s by default).
+struct SummaryWindows {
+  double load_after_front_s = 1.0;
+  double plateau_from_s = 3.0;
+  double plateau_to_s = 5.0;
+};
+
 struct LoadSummary {
+  SummaryWindows windows;
   bool front_arrived = false;
   double front_arrival_s = 0.0;
-  double load_at_front_plus_1s_n = 0.0;
+  bool has_load_after_front = false;  // the run reached front + load_after_front_s
+  double load_after_front_n = 0.0;
   double peak_load_n = 0.0;
   double peak_time_s = 0.0;
-  bool plateau_complete = false;  // the run reached front + 5 s
+  bool plateau_complete = false;  // the run reached front + plateau_to_s: the plateau figures hold
   double plateau_load_n = 0.0;
   double plateau_total_n = 0.0;      // Eq. 23
   double plateau_contact_n = 0.0;    // Eq. 20
   double plateau_shear_n = 0.0;      // Eq. 21
   double plateau_load_cell_n = 0.0;  // load cell
   double plateau_sd_n = 0.0;         // standard deviation of the measured load over the window
+  double run_end_s = 0.0;            // the last sample's time
 };
+// Plain values only: checkpoints store a finished member's summary as bytes.
+static_assert(std::is_trivially_copyable_v<LoadSummary>);
+
+// The figures a summary has no value for, by name as in the job's summary ("plateau_load_n"),
+// each with the reason a person reads.
+std::vector<std::pair<std::string, std::string>> absent_figures(const LoadSummary& s);
 
 // Which load stands for "the load as the experiment measured it".
 enum class MeasuredLoad : std::uint8_t {
@@ -62,7 +82,7 @@ class LoadHistory {
     }
     return p.total_n;
   }
-  LoadSummary summary(double plateau_from_s = 3.0, double plateau_to_s = 5.0) const;
+  LoadSummary summary(const SummaryWindows& windows = {}) const;
   void save_state(ArchiveWriter& w) const;
   Status load_state(ArchiveReader& r);
 

@@ -209,6 +209,15 @@ std::vector<Error> validate_case(const CaseSettings& c) {
     v.errors.push_back(
         Error::invalid("output.sample_interval_s", "would give more than 1e7 samples"));
 
+  const SummaryWindows& fw = c.figures;
+  v.need(finite_positive(fw.load_after_front_s) && fw.load_after_front_s <= 3600.0,
+         "figures.load_after_front_s", "must be in (0, 3600]", fw.load_after_front_s);
+  v.need(fw.plateau_from_s >= 0.0 && fw.plateau_from_s <= 3600.0, "figures.plateau_from_s",
+         "must be in [0, 3600]", fw.plateau_from_s);
+  v.need(std::isfinite(fw.plateau_to_s) && fw.plateau_to_s > fw.plateau_from_s &&
+             fw.plateau_to_s <= 3600.0,
+         "figures.plateau_to_s", "must be in (figures.plateau_from_s, 3600]", fw.plateau_to_s);
+
   const DesignSettings& ds = c.design;
   v.need(ds.internal_friction_deg > 0.0 && ds.internal_friction_deg < 90.0,
          "design.internal_friction_deg", "must be in (0, 90)", ds.internal_friction_deg);

@@ -10,6 +10,7 @@
 #include "engine/contact/contact_params.h"
 #include "engine/flow/water_flow.h"
 #include "engine/integrate/integrator.h"
+#include "engine/observe/load_history.h"
 #include "engine/scene/dam_builder.h"
 
 namespace sabodem {
@@ -64,7 +65,7 @@ struct NumericsSettings {
 struct OutputSettings {
   double end_time_s = 7.0;
   double sample_interval_s = 0.005;
-  double snapshot_interval_s = 0.1;  // 0: no snapshots
+  double snapshot_interval_s = 0.1;    // 0: no snapshots
   double checkpoint_interval_s = 1.0;  // simulated time between checkpoints; 0: none
 };
 
@@ -95,6 +96,7 @@ struct CaseSettings {
   NumericsSettings numerics;
   OutputSettings output;
   DesignSettings design;
+  SummaryWindows figures;  // when the summary reads its figures (the paper's 1, 3, 5 s)
   double gravity_mps2 = 9.81;
   // resource limits the server applies (0: none)
   std::size_t max_elements = 0;

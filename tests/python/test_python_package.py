@@ -158,6 +158,10 @@ class PythonPackage(unittest.TestCase):
         self.assertGreater(summary["steps"], 1000)
         self.assertGreater(summary["trapped_boulders"] + summary["passed_boulders"], 0)
         self.assertGreater(summary["wall_s"], 0.0)
+        # a 0.3 s run ends before any plateau: the figure is left out and the reason is given
+        self.assertNotIn("plateau_load_n", summary)
+        why = {a["figure"]: a["reason"] for a in summary["absent"]}
+        self.assertIn("before the plateau window", why["plateau_load_n"])
 
         out = os.path.join(self.tmp, "results")
         paths = job.fetch(out)

@@ -61,9 +61,21 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   const std::string& csv = files["loads.csv"];
   EXPECT_EQ(csv.rfind("t_s,load_total_n,load_contact_n,load_shear_n,load_cell_n", 0), 0u);
   EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), samples.size() + 1);
-  for (const char* key : {"front_arrival_s", "load_at_front_plus_1s_n", "peak_load_n",
-                          "plateau_load_n", "plateau_by_method_n", "design_load_n", "design_ratio",
-                          "trapped_boulders", "passed_boulders", "dt_s", "steps"})
+  for (const char* key : {"peak_load_n", "design_load_n", "trapped_boulders", "passed_boulders",
+                          "dt_s", "steps", "load_after_front_s", "plateau_from_s", "plateau_to_s"})
+    EXPECT_NE(files["summary.json"].find(std::string("\"") + key + "\""), std::string::npos) << key;
+  // a figure is there, or absent with the reason (this run ends 0.3 s in: before any plateau)
+  const v1::Summary& sm = done.summary();
+  EXPECT_FALSE(sm.has_plateau_load_n());
+  auto absent = [&](const std::string& f) {
+    return std::any_of(sm.absent().begin(), sm.absent().end(),
+                       [&](const v1::AbsentFigure& a) { return a.figure() == f; });
+  };
+  EXPECT_TRUE(absent("plateau_load_n")) << sm.DebugString();
+  EXPECT_TRUE(absent("design_ratio"));
+  EXPECT_EQ(sm.has_front_arrival_s(), sm.front_arrived());
+  for (const char* key : {"front_arrival_s", "load_after_front_n", "plateau_load_n",
+                          "plateau_by_method_n", "design_ratio"})
     EXPECT_NE(files["summary.json"].find(std::string("\"") + key + "\""), std::string::npos) << key;
   // the file is the case's answer alone: the wall time is in the job record, not in it
   EXPECT_EQ(files["summary.json"].find("wall_s"), std::string::npos);

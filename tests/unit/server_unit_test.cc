@@ -489,5 +489,56 @@ TEST(CaseNotes, GapAloneFitsColumnsAndNoDamIsSaid) {
   EXPECT_NE(nn[0].find("no dam load is computed"), std::string::npos);
 }
 
+TEST(CaseNotes, TheDamSitsInAnotherFlumeAsThePapersDoes) {
+  auto c = server::parse_case_json(R"({"flume": {"length_m": 6.0, "width_m": 0.5}, "dam": {}})");
+  ASSERT_TRUE(c.ok());
+  std::vector<server::Violation> v;
+  const CaseSettings s = server::to_settings(*c, &v);
+  EXPECT_NEAR(s.dam.upstream_face_x_m, 6.0 - (4.35 - 4.2), 1e-12);  // 0.15 m before the end
+  EXPECT_NEAR(s.dam.width_m, 0.5 - (0.30 - 0.27), 1e-12);           // 15 mm from each wall
+  const auto notes = server::case_notes(*c, s);
+  auto said = [&](const std::string& what) {
+    for (const std::string& n : notes)
+      if (n.find(what) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(said("dam.upstream_face_x_m = 5.85 m"));
+  EXPECT_TRUE(said("dam.width_m = 0.47 m"));
+  // given dimensions are kept, and nothing is said about them
+  auto given =
+      server::parse_case_json(R"({"flume": {"length_m": 6.0}, "dam": {"upstream_face_x_m": 3.0}})");
+  EXPECT_DOUBLE_EQ(server::to_settings(*given, &v).dam.upstream_face_x_m, 3.0);
+  for (const std::string& n : server::case_notes(*given, server::to_settings(*given, &v)))
+    EXPECT_EQ(n.find("upstream_face_x_m"), std::string::npos) << n;
+}
+
+TEST(CaseNotes, FigureWindowsScaleWithTheBouldersOrComeFromTheCase) {
+  std::vector<server::Violation> v;
+  auto paper = server::parse_case_json("{}");
+  const SummaryWindows p = server::to_settings(*paper, &v).figures;
+  EXPECT_DOUBLE_EQ(p.load_after_front_s, 1.0);
+  EXPECT_DOUBLE_EQ(p.plateau_from_s, 3.0);
+  EXPECT_DOUBLE_EQ(p.plateau_to_s, 5.0);
+  // 40x the boulders: Froude times x sqrt(40)
+  auto big = server::parse_case_json(
+      R"({"boulders": {"diameter_min_m": 1.2, "diameter_max_m": 1.6}, "dam": {}})");
+  const CaseSettings b = server::to_settings(*big, &v);
+  EXPECT_NEAR(b.figures.plateau_to_s, 5.0 * std::sqrt(40.0), 1e-9);
+  bool said = false;
+  for (const std::string& n : server::case_notes(*big, b))
+    said = said || n.find("plateau over front + 19 to 31.6 s") != std::string::npos;
+  EXPECT_TRUE(said);
+  auto own = server::parse_case_json(R"({"figures": {"plateau_from_s": 2, "plateau_to_s": 4}})");
+  const SummaryWindows o = server::to_settings(*own, &v).figures;
+  EXPECT_DOUBLE_EQ(o.plateau_from_s, 2.0);
+  EXPECT_DOUBLE_EQ(o.load_after_front_s, 1.0);
+  // an empty window is refused naming the field
+  auto bad = server::parse_case_json(R"({"figures": {"plateau_from_s": 4, "plateau_to_s": 4}})");
+  const auto errors = server::validate(*bad, nullptr);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors[0].field, "figures.plateau_to_s");
+  EXPECT_NE(errors[0].description.find("(figures.plateau_from_s, 3600]"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sabodem

@@ -115,7 +115,7 @@ def main() -> int:
             continue
         m = s["plateau_by_method_n"]
         print(f"| {f:g} | {mu:g} | {seed} | {s['front_arrival_s']:.2f} "
-              f"| {s['load_at_front_plus_1s_n']:.1f} | {s['peak_load_n']:.1f} "
+              f"| {s['load_after_front_n']:.1f} | {s['peak_load_n']:.1f} "
               f"| {s['plateau_load_n']:.1f} | {m['eq20']:.1f} | {m['eq21']:.1f} | {m['eq23']:.1f} "
               f"| {s['design_ratio']:.2f} | {s.get('trapped_boulders', '')} "
               f"| {s.get('passed_boulders', '')} | {s.get('wall_s', 0):.0f} |")

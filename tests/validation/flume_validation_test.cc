@@ -174,7 +174,7 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
         "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
         "(Eq. 20) %.1f | residual %.1f, momentum change %.1f\n",
         m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
-        s.front_arrival_s, s.load_at_front_plus_1s_n, s.peak_load_n, s.peak_time_s,
+        s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s,
         s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n,
         s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured,
         b.bed, b.walls, b.back, b.dam, residual, b.inertia);
@@ -184,7 +184,7 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
     // boulders enter moving and are stopped by the deposit), to a few per cent of the weight
     EXPECT_LT(std::abs(residual - b.inertia), 0.05 * b.gravity) << "member " << m;
     front.push_back(s.front_arrival_s);
-    plus1.push_back(s.load_at_front_plus_1s_n);
+    plus1.push_back(s.load_after_front_n);
     peak.push_back(s.peak_load_n);
     plateau.push_back(s.plateau_load_n);
     eq20.push_back(s.plateau_contact_n);

@@ -468,6 +468,8 @@ class Job:
     def summary(self) -> Dict[str, Any]:
         """The figures of the job's summary (those of summary.json, plus wall_s): front arrival,
         peak and plateau loads, the design load and ratio, trapped and passed boulders, ...
+        A figure whose window the run did not reach is not in the dict; ``absent`` lists it with
+        the reason (``s.get("plateau_load_n")`` is None for a run that ended early).
         Raises :class:`Conflict` when the job has not succeeded (there is no summary)."""
         if not self.record.HasField("summary") or self.state != JobState.SUCCEEDED:
             self.refresh()

@@ -33,6 +33,8 @@ packages=(
   libgtest-dev
   # promtool, to check what the metrics endpoint serves
   prometheus
+  # headless Chromium, to load the dashboard (--http-listen) in a real browser
+  chromium
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl

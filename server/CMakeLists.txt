@@ -1,6 +1,21 @@
 find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+# The dashboard's page (server/dashboard/: HTML, CSS, JavaScript) compiled into the server as
+# bytes, at build time, into the build tree: an installed server needs no asset path.
+set(SABODEM_DASHBOARD_ASSETS
+  ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/dashboard.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/dashboard.css)
+set(SABODEM_DASHBOARD_CC ${CMAKE_CURRENT_BINARY_DIR}/dashboard_assets.cc)
+string(REPLACE ";" "|" SABODEM_DASHBOARD_ASSET_ARG "${SABODEM_DASHBOARD_ASSETS}")
+add_custom_command(OUTPUT ${SABODEM_DASHBOARD_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SABODEM_DASHBOARD_CC} -DASSETS=${SABODEM_DASHBOARD_ASSET_ARG}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed_assets.cmake
+  DEPENDS ${SABODEM_DASHBOARD_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard/embed_assets.cmake
+  COMMENT "Embedding the dashboard's page (server/dashboard/)"
+  VERBATIM)
+
 add_library(sabodem_server_lib
   case_mapping.cc
   field_ranges.cc
@@ -12,6 +27,10 @@ add_library(sabodem_server_lib
   simulation_service.cc
   server_runtime.cc
   metrics_endpoint.cc
+  http_dashboard.cc
+  http_address.cc
+  bearer_token.cc
+  ${SABODEM_DASHBOARD_CC}
   json_log_formatter.cc
   proto_json.cc
   case_schema.cc)

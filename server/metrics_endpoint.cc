@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/core/version.h"
+#include "server/http_address.h"
 
 namespace sabodem::server {
 namespace {
@@ -69,23 +70,8 @@ MetricsEndpoint::~MetricsEndpoint() {
 }
 
 Status MetricsEndpoint::start(const std::string& listen, std::function<MetricsSample()> sample) {
-  const std::size_t colon = listen.rfind(':');
-  if (colon == std::string::npos || colon == 0)
-    return Error::invalid("--metrics-listen", "must be HOST:PORT, got '" + listen + "'");
-  std::string host = listen.substr(0, colon);
-  if (host.size() > 2 && host.front() == '[' && host.back() == ']')
-    host = host.substr(1, host.size() - 2);
-  int port = -1;
-  try {
-    std::size_t used = 0;
-    port = std::stoi(listen.substr(colon + 1), &used);
-    if (used != listen.size() - colon - 1) port = -1;
-  } catch (const std::exception&) {
-    port = -1;
-  }
-  if (port < 0 || port > 65535)
-    return Error::invalid("--metrics-listen",
-                          "port must be in [0, 65535], got '" + listen.substr(colon + 1) + "'");
+  auto addr = parse_http_listen(listen, "--metrics-listen");
+  if (!addr) return addr.error();
   http_ = std::make_unique<httplib::Server>();
   http_->set_read_timeout(5, 0);
   http_->set_write_timeout(5, 0);
@@ -93,7 +79,8 @@ Status MetricsEndpoint::start(const std::string& listen, std::function<MetricsSa
       "/metrics", [sample = std::move(sample)](const httplib::Request&, httplib::Response& res) {
         res.set_content(prometheus_text(sample()), "text/plain; version=0.0.4; charset=utf-8");
       });
-  port_ = port == 0 ? http_->bind_to_any_port(host) : (http_->bind_to_port(host, port) ? port : -1);
+  port_ = addr->port == 0 ? http_->bind_to_any_port(addr->host)
+                          : (http_->bind_to_port(addr->host, addr->port) ? addr->port : -1);
   if (port_ <= 0) {
     http_.reset();
     port_ = 0;

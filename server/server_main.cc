@@ -69,6 +69,10 @@ int main(int argc, char** argv) {
   app.add_flag("--insecure", c.insecure, "allow a non-loopback address without TLS and a token");
   app.add_option("--metrics-listen", c.metrics_listen,
                  "HOST:PORT of a Prometheus text endpoint, GET /metrics (default: none)");
+  app.add_option(
+      "--http-listen", c.http_listen,
+      "HOST:PORT of the live dashboard, a web page of the jobs and their load curves "
+      "(default: none; port 0: any free one; plain HTTP, so loopback unless --insecure)");
   std::string log_format = "text";
   app.add_option("--log-format", log_format, "text: time, level, message; json: one object a line")
       ->check(CLI::IsMember({"text", "json"}))

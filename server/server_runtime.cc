@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "server/http_address.h"
 #include "server/record_log.h"
 
 namespace sabodem::server {
@@ -41,6 +42,19 @@ Status check_listen(const ServerConfig& c) {
                           "'" + c.listen +
                               "' is not loopback: give --tls-cert/--tls-key and --token-file, or "
                               "--insecure (inside a cluster behind a mesh)");
+  if (!c.http_listen.empty()) {
+    auto http = parse_http_listen(c.http_listen, "--http-listen");
+    if (!http) return http.error();
+    // The dashboard shows every job and serves its results over plain HTTP: a token sent to it
+    // from another machine would travel in clear, so off loopback it takes --insecure (a TLS
+    // proxy or a mesh in front, docs/operations.md), as gRPC without TLS does. The token, when
+    // there is one, is still required.
+    if (!is_loopback(c.http_listen) && !c.insecure)
+      return Error::invalid("--http-listen", "'" + c.http_listen +
+                                                 "' is not loopback: the dashboard speaks plain "
+                                                 "HTTP; put a TLS proxy in front and give "
+                                                 "--insecure, or listen on loopback");
+  }
   if (c.workers < 1 || c.workers > 64)
     return Error::invalid("--workers", "must be in [1, 64], got " + std::to_string(c.workers));
   if (c.max_streams < 1 || c.max_streams > 10000)
@@ -135,6 +149,12 @@ Status ServerRuntime::start(const ServerConfig& c) {
     if (!s) return s;
     spdlog::info("metrics on http://{}/metrics (port {})", c.metrics_listen, metrics_->port());
   }
+  if (!c.http_listen.empty()) {
+    dashboard_ = std::make_unique<HttpDashboard>(*jobs_, so.bearer_token);
+    if (Status s = dashboard_->start(c.http_listen); !s) return s;
+    spdlog::info("dashboard on http://{}/ (port {}){}", c.http_listen, dashboard_->port(),
+                 so.bearer_token.empty() ? "" : ", the page asks for the token");
+  }
   server_->GetHealthCheckService()->SetServingStatus(true);
   if (!c.listen.empty())
     spdlog::info("sabodem-server listening on {} (port {}), data in {}", c.listen, port_,
@@ -160,6 +180,7 @@ void ServerRuntime::shutdown() {
   if (jobs_) jobs_->stop();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   if (metrics_) metrics_->stop();
+  if (dashboard_) dashboard_->stop();
 }
 
 ServerRuntime::~ServerRuntime() {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/core/result.h"
+#include "server/http_dashboard.h"
 #include "server/job_manager.h"
 #include "server/job_store.h"
 #include "server/metrics_endpoint.h"
@@ -27,9 +28,11 @@ struct ServerConfig {
   int max_streams = 128;                    // open streams in all
   int max_streams_per_client = 32;          // open streams per client address
   std::string metrics_listen;               // HOST:PORT of the Prometheus endpoint; empty: none
+  std::string http_listen;                  // HOST:PORT of the dashboard; empty: none
 };
 
-// Checks the listening rules: without TLS and a token, only loopback unless insecure.
+// Checks the listening rules: without TLS and a token, only loopback unless insecure; the
+// dashboard (plain HTTP) on a non-loopback address only with a token or --insecure.
 Status check_listen(const ServerConfig& c);
 
 class ServerRuntime {
@@ -37,6 +40,7 @@ class ServerRuntime {
   Status start(const ServerConfig& config);
   int port() const { return port_; }
   int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
+  int http_port() const { return dashboard_ ? dashboard_->port() : 0; }
   std::shared_ptr<grpc::Channel> in_process_channel();
   void wait();      // until shutdown()
   void shutdown();  // stops streams, the gRPC server and the workers (running jobs: interrupted)
@@ -48,6 +52,7 @@ class ServerRuntime {
   std::unique_ptr<SimulationService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<MetricsEndpoint> metrics_;
+  std::unique_ptr<HttpDashboard> dashboard_;
   int port_ = 0;
   bool down_ = false;
 };

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "engine/scene/case_builder.h"
+#include "server/bearer_token.h"
 #include "server/case_mapping.h"
 #include "server/record_log.h"
 
@@ -22,19 +23,6 @@ bool valid_id(const std::string& id) {
   for (char c : id)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
   return true;
-}
-
-// Compares without an early exit, so the time taken says nothing about how much of a guess
-// was right.
-bool equal_constant_time(const std::string& a, const std::string& b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  const std::size_t n = std::max(a.size(), b.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    diff |= x ^ y;
-  }
-  return diff == 0;
 }
 
 // "ipv4:127.0.0.1:5678" -> "ipv4:127.0.0.1": a client is its address, not its connection
@@ -92,9 +80,8 @@ grpc::Status SimulationService::authorize(grpc::ServerContext* ctx) const {
   if (options_.bearer_token.empty()) return grpc::Status::OK;
   const auto& md = ctx->client_metadata();
   auto it = md.find("authorization");
-  const std::string want = "Bearer " + options_.bearer_token;
   if (it == md.end() ||
-      !equal_constant_time(std::string(it->second.data(), it->second.size()), want))
+      !bearer_matches(std::string(it->second.data(), it->second.size()), options_.bearer_token))
     return {grpc::StatusCode::UNAUTHENTICATED,
             "missing or wrong bearer token (send 'authorization: Bearer <token>')"};
   return grpc::Status::OK;

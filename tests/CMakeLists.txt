@@ -71,6 +71,8 @@ if(SABODEM_BUILD_SERVER)
   target_link_libraries(resume_tests PRIVATE sabodem_server_lib)  # crc32, to forge a header
   sabodem_server_test(metrics_tests service service/metrics_test.cc)
   target_link_libraries(metrics_tests PRIVATE PkgConfig::HTTPLIB)  # nlohmann: header-only
+  sabodem_server_test(dashboard_tests service service/dashboard_test.cc)
+  target_link_libraries(dashboard_tests PRIVATE PkgConfig::HTTPLIB)
   # label soak: 50 kill -9 and restarts, ~3 min; in the default run
   sabodem_server_test(soak_tests soak service/soak_test.cc)
 endif()
@@ -97,6 +99,12 @@ if(SABODEM_BUILD_SERVER)
     add_test(NAME e2e.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py Cli.test_${t})
     set_tests_properties(e2e.${t} PROPERTIES LABELS e2e ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 600)
   endforeach()
+  # the live dashboard (--http-listen) in Debian's headless Chromium, ~10-15 s; exit 77 (skipped)
+  # when no Chromium is installed
+  add_test(NAME e2e.dashboard_in_a_browser
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/dashboard_browser_test.py)
+  set_tests_properties(e2e.dashboard_in_a_browser PROPERTIES LABELS e2e
+    ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
 if(SABODEM_BUILD_SERVER)

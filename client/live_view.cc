@@ -15,7 +15,12 @@ namespace {
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-std::string duration(double s) {
+std::string json(const google::protobuf::Message& m) {
+  return server::proto_to_json(m, {.pretty = false});
+}
+}  // namespace
+
+std::string duration_text(double s) {
   if (!(s >= 0.0) || !std::isfinite(s)) return "--";
   char buf[32];
   if (s < 60) {
@@ -28,10 +33,6 @@ std::string duration(double s) {
   }
   return buf;
 }
-std::string json(const google::protobuf::Message& m) {
-  return server::proto_to_json(m, {.pretty = false});
-}
-}  // namespace
 
 LiveView::LiveView(ViewMode mode, double design_load, std::string measured_by)
     : mode_(mode), design_(design_load), measured_(std::move(measured_by)) {}
@@ -85,7 +86,7 @@ std::string LiveView::progress_line() const {
   // the state first: a narrow terminal cuts the end of the line, never the state
   std::snprintf(buf, sizeof(buf), "%-9s [%s] %5.1f%%  t %6.3f/%.2f s  %6.0f steps/s  ETA %-6s %10s",
                 v1::JobState_Name(job_.state()).c_str(), bar.c_str(), 100.0 * p.fraction(),
-                p.sim_time_s(), p.end_time_s(), p.steps_per_s(), duration(p.eta_s()).c_str(),
+                p.sim_time_s(), p.end_time_s(), p.steps_per_s(), duration_text(p.eta_s()).c_str(),
                 format_force(load, force_unit_for(std::max(design_, load))).c_str());
 
   return buf;

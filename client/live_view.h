@@ -15,6 +15,9 @@ namespace sabodem::cli {
 
 enum class ViewMode { kTerminal, kPlain, kJson };
 
+// "42s", "7m30s", "2h05m"; "--" for no figure (an ETA not known yet).
+std::string duration_text(double seconds);
+
 class LiveView {
  public:
   // measured_by: "load_cell", "eq23" or "eq20" (RunEstimate.measured_by): the load charted

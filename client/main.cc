@@ -149,6 +149,9 @@ int cmd_validate(Connection& c, const Globals& g, const std::string& path) {
         e.threads());
     std::printf("  design load  %.2f N (Eq. 24: %s); debris fluid force %.1f N\n",
                 e.design_load_n(), e.design_convention().c_str(), e.fluid_force_n());
+    if (e.wall_estimate_s() > 0.0)
+      std::printf("  wall time    ~%s (%s)\n", duration_text(e.wall_estimate_s()).c_str(),
+                  e.wall_estimate_basis().c_str());
     for (const std::string& n : e.notes()) std::printf("  note         %s\n", n.c_str());
   }
   if (!resp.valid()) {

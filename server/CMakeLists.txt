@@ -30,6 +30,7 @@ add_library(sabodem_server_lib
   http_dashboard.cc
   http_address.cc
   bearer_token.cc
+  wall_time_model.cc
   ${SABODEM_DASHBOARD_CC}
   json_log_formatter.cc
   proto_json.cc

@@ -486,6 +486,8 @@ Status JobManager::start() {
       }
       if (e->job.state() == v1::QUEUED) queue_.push_back(e);
     }
+    if (e->job.state() == v1::SUCCEEDED && e->job.resumes() == 0)
+      wall_model_.observe(e->job.estimate(), e->job.summary().wall_s());
     jobs_[job.id()] = e;
     order_.push_back(job.id());
     if (!e->job.request_id().empty()) by_request_[e->job.request_id()] = job.id();
@@ -561,6 +563,9 @@ Plan JobManager::plan(const v1::Case& c) const {
            "fewer boulders or dam elements");
   fill_estimate(*scene, p.settings, p.members, p.job.mutable_estimate());
   for (const std::string& n : case_notes(c, p.settings)) p.job.mutable_estimate()->add_notes(n);
+  const WallTimeModel::Estimate wall = wall_model_.estimate(p.job.estimate());
+  p.job.mutable_estimate()->set_wall_estimate_s(wall.seconds);
+  p.job.mutable_estimate()->set_wall_estimate_basis(wall.basis);
   for (std::size_t m = 0; m < scene->world->structure().members.size(); ++m) {
     const Member& mem = scene->world->structure().members[m];
     v1::MemberInfo* mi = p.job.add_members();
@@ -1240,6 +1245,8 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     p->set_fraction(1.0);
     p->set_eta_s(0.0);
     p->set_sim_time_s(e->settings.output.end_time_s);
+    // one attempt from start to end: its wall time is the whole run's
+    if (e->job.resumes() == 0) wall_model_.observe(e->job.estimate(), wall);
   }
   finish(e, v1::SUCCEEDED, "");
 }

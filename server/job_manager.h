@@ -18,6 +18,7 @@
 #include "sabodem/v1/service.pb.h"
 #include "server/case_mapping.h"
 #include "server/job_store.h"
+#include "server/wall_time_model.h"
 
 namespace sabodem {
 struct Scene;
@@ -149,6 +150,7 @@ class JobManager {
 
   JobStore& store_;
   ServerLimits limits_;
+  WallTimeModel wall_model_;  // the estimates' correction, from the jobs finished here
   int workers_;
   std::mutex mu_;
   std::condition_variable queue_cv_;

@@ -109,6 +109,16 @@ TEST_F(Service, SubmitWatchStreamDownload) {
   ASSERT_TRUE(stub_->ValidateCase(ctx().get(), rerun, &verdict).ok());
   EXPECT_TRUE(verdict.valid());
   EXPECT_GT(done.summary().peak_load_n(), 0.0);
+  // the wall-time estimate: first from the measured constants, then corrected by this job, so
+  // the same case is now estimated at what it took here
+  EXPECT_GT(job.estimate().wall_estimate_s(), 0.0);
+  EXPECT_NE(job.estimate().wall_estimate_basis().find("no job with"), std::string::npos);
+  const v1::RunEstimate& again_est = verdict.estimate();
+  EXPECT_NE(again_est.wall_estimate_basis().find("the last 1 job this server ran"),
+            std::string::npos)
+      << again_est.wall_estimate_basis();
+  EXPECT_NEAR(again_est.wall_estimate_s(), done.summary().wall_s(),
+              1e-9 + 1e-6 * done.summary().wall_s());
 }
 
 TEST_F(Service, ResumeWithFromSeqLosesAndDuplicatesNothing) {

@@ -3,6 +3,8 @@
 // case files are valid, and the ensemble case is the paper's case with members.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <unistd.h>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +26,7 @@
 #include "server/metrics_endpoint.h"
 #include "server/proto_json.h"
 #include "server/record_log.h"
+#include "server/wall_time_model.h"
 #include "tests/support/server_process.h"
 
 namespace sabodem::testing {
@@ -538,6 +541,46 @@ TEST(CaseNotes, FigureWindowsScaleWithTheBouldersOrComeFromTheCase) {
   ASSERT_FALSE(errors.empty());
   EXPECT_EQ(errors[0].field, "figures.plateau_to_s");
   EXPECT_NE(errors[0].description.find("(figures.plateau_from_s, 3600]"), std::string::npos);
+}
+
+TEST(WallTimeModel, ThePapersCaseAtItsMeasuredTimesThenCorrectedByJobs) {
+  v1::RunEstimate e;  // the paper's case as validate gives it
+  e.set_boulders(1000);
+  e.set_structure_elements(128);
+  e.set_steps(339734);
+  e.set_inner_steps(11);
+  e.set_ensemble_members(1);
+  e.set_threads(1);
+  EXPECT_NEAR(server::WallTimeModel::prior_seconds(e), 50.9, 0.02 * 50.9);
+  e.set_threads(2);
+  EXPECT_NEAR(server::WallTimeModel::prior_seconds(e), 43.5, 0.02 * 43.5);
+  e.set_ensemble_members(5);  // members run one after another
+  EXPECT_NEAR(server::WallTimeModel::prior_seconds(e), 5 * 43.5, 0.02 * 5 * 43.5);
+  e.set_ensemble_members(1);
+
+  server::WallTimeModel m;
+  const double prior = server::WallTimeModel::prior_seconds(e);
+  EXPECT_DOUBLE_EQ(m.estimate(e).seconds, prior);
+  EXPECT_NE(m.estimate(e).basis.find("no job with 2 threads"), std::string::npos);
+  // two jobs that took twice their estimate, one with another thread count (not counted)
+  m.observe(e, 2.0 * prior);
+  m.observe(e, 2.0 * prior);
+  v1::RunEstimate one = e;
+  one.set_threads(1);
+  m.observe(one, 10.0 * server::WallTimeModel::prior_seconds(one));
+  EXPECT_NEAR(m.estimate(e).seconds, 2.0 * prior, 1e-9 * prior);
+  EXPECT_NE(m.estimate(e).basis.find("last 2 jobs this server ran with 2 threads (they took "
+                                     "2.00 x"),
+            std::string::npos)
+      << m.estimate(e).basis;
+  // the correction follows the latest jobs only
+  for (std::size_t i = 0; i < server::WallTimeModel::kWindow; ++i) m.observe(e, prior);
+  EXPECT_NEAR(m.estimate(e).seconds, prior, 1e-9 * prior);
+  // no work or no clock teaches nothing
+  v1::RunEstimate empty;
+  m.observe(empty, 5.0);
+  m.observe(e, std::nan(""));
+  EXPECT_NEAR(m.estimate(e).seconds, prior, 1e-9 * prior);
 }
 
 }  // namespace

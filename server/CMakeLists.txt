@@ -28,7 +28,7 @@ add_library(sabodem_server_lib
   server_runtime.cc
   metrics_endpoint.cc
   http_dashboard.cc
-  http_address.cc
+  http_listener.cc
   bearer_token.cc
   wall_time_model.cc
   ${SABODEM_DASHBOARD_CC}

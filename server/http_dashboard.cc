@@ -2,7 +2,6 @@
 
 // before httplib.h: it brings <resolv.h>, whose macro _res breaks Eigen's parameters of that name
 #include "server/bearer_token.h"
-#include "server/http_address.h"
 #include "server/job_manager.h"
 #include "server/proto_json.h"
 
@@ -144,38 +143,16 @@ bool query_index(const httplib::Request& req, const char* key, std::size_t* out)
 HttpDashboard::HttpDashboard(JobManager& jobs, std::string bearer_token)
     : jobs_(jobs), token_(std::move(bearer_token)) {}
 
-HttpDashboard::~HttpDashboard() {
-  stop();
-}
-
 Status HttpDashboard::start(const std::string& listen) {
-  auto addr = parse_http_listen(listen, "--http-listen");
-  if (!addr) return addr.error();
-  http_ = std::make_unique<httplib::Server>();
-  http_->set_read_timeout(5, 0);
-  http_->set_write_timeout(30, 0);           // a results file to a slow reader
-  http_->set_payload_max_length(64 * 1024);  // nothing here takes a body
-  routes();
-  port_ = addr->port == 0 ? http_->bind_to_any_port(addr->host)
-                          : (http_->bind_to_port(addr->host, addr->port) ? addr->port : -1);
-  if (port_ <= 0) {
-    http_.reset();
-    port_ = 0;
-    return Error{ErrorCode::kIo, "cannot listen on " + listen + " (in use, or not an address here)",
-                 "--http-listen"};
-  }
-  thread_ = std::thread([this] { http_->listen_after_bind(); });
-  return {};
+  return http_.start(listen, "--http-listen", [this](httplib::Server& s) {
+    s.set_read_timeout(5, 0);
+    s.set_write_timeout(30, 0);           // a results file to a slow reader
+    s.set_payload_max_length(64 * 1024);  // nothing here takes a body
+    routes(s);
+  });
 }
 
-void HttpDashboard::stop() {
-  if (http_) http_->stop();
-  if (thread_.joinable()) thread_.join();
-  http_.reset();
-}
-
-void HttpDashboard::routes() {
-  httplib::Server& s = *http_;
+void HttpDashboard::routes(httplib::Server& s) {
   // Every answer: no caching (job data behind a token must not stay in a shared cache, and the
   // page is the one of the running build), and a policy that lets the page run only its own
   // script and talk only to this server: no JavaScript from anywhere else, ever.

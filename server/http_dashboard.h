@@ -20,10 +20,7 @@
 #include <thread>
 
 #include "engine/core/result.h"
-
-namespace httplib {
-class Server;
-}
+#include "server/http_listener.h"
 
 namespace sabodem::server {
 
@@ -43,19 +40,16 @@ class HttpDashboard {
  public:
   // bearer_token empty: no authentication (a loopback address, or --insecure).
   HttpDashboard(JobManager& jobs, std::string bearer_token);
-  ~HttpDashboard();  // stop()
   // Listens on HOST:PORT (port 0: any free one, see port()). Errors name --http-listen.
   Status start(const std::string& listen);
-  int port() const { return port_; }
-  void stop();
+  int port() const { return http_.port(); }
+  void stop() { http_.stop(); }
 
  private:
-  void routes();
+  void routes(httplib::Server& s);
   JobManager& jobs_;
   std::string token_;
-  std::unique_ptr<httplib::Server> http_;
-  std::thread thread_;
-  int port_ = 0;
+  HttpListener http_;
 };
 
 }  // namespace sabodem::server

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "engine/core/version.h"
-#include "server/http_address.h"
 
 namespace sabodem::server {
 namespace {
@@ -63,38 +62,14 @@ std::string prometheus_text(const MetricsSample& m) {
   return os.str();
 }
 
-MetricsEndpoint::MetricsEndpoint() = default;
-
-MetricsEndpoint::~MetricsEndpoint() {
-  stop();
-}
-
 Status MetricsEndpoint::start(const std::string& listen, std::function<MetricsSample()> sample) {
-  auto addr = parse_http_listen(listen, "--metrics-listen");
-  if (!addr) return addr.error();
-  http_ = std::make_unique<httplib::Server>();
-  http_->set_read_timeout(5, 0);
-  http_->set_write_timeout(5, 0);
-  http_->Get(
-      "/metrics", [sample = std::move(sample)](const httplib::Request&, httplib::Response& res) {
-        res.set_content(prometheus_text(sample()), "text/plain; version=0.0.4; charset=utf-8");
-      });
-  port_ = addr->port == 0 ? http_->bind_to_any_port(addr->host)
-                          : (http_->bind_to_port(addr->host, addr->port) ? addr->port : -1);
-  if (port_ <= 0) {
-    http_.reset();
-    port_ = 0;
-    return Error{ErrorCode::kIo, "cannot listen on " + listen + " (in use, or not an address here)",
-                 "--metrics-listen"};
-  }
-  thread_ = std::thread([this] { http_->listen_after_bind(); });
-  return {};
-}
-
-void MetricsEndpoint::stop() {
-  if (http_) http_->stop();
-  if (thread_.joinable()) thread_.join();
-  http_.reset();
+  return http_.start(listen, "--metrics-listen", [sample = std::move(sample)](httplib::Server& s) {
+    s.set_read_timeout(5, 0);
+    s.set_write_timeout(5, 0);
+    s.Get("/metrics", [sample](const httplib::Request&, httplib::Response& res) {
+      res.set_content(prometheus_text(sample()), "text/plain; version=0.0.4; charset=utf-8");
+    });
+  });
 }
 
 }  // namespace sabodem::server

@@ -12,10 +12,7 @@
 
 #include "engine/core/result.h"
 #include "sabodem/v1/service.pb.h"
-
-namespace httplib {
-class Server;
-}
+#include "server/http_listener.h"
 
 namespace sabodem::server {
 
@@ -35,18 +32,14 @@ std::string prometheus_text(const MetricsSample& m);
 
 class MetricsEndpoint {
  public:
-  MetricsEndpoint();
-  ~MetricsEndpoint();  // stop()
   // Listens on HOST:PORT (port 0: any free one, see port()); `sample` runs once per scrape on
   // the endpoint's thread. Errors name --metrics-listen.
   Status start(const std::string& listen, std::function<MetricsSample()> sample);
-  int port() const { return port_; }
-  void stop();
+  int port() const { return http_.port(); }
+  void stop() { http_.stop(); }
 
  private:
-  std::unique_ptr<httplib::Server> http_;
-  std::thread thread_;
-  int port_ = 0;
+  HttpListener http_;
 };
 
 }  // namespace sabodem::server

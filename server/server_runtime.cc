@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "server/http_address.h"
+#include "server/http_listener.h"
 #include "server/record_log.h"
 
 namespace sabodem::server {

@@ -31,6 +31,7 @@ class Dashboard : public Service {
     fs::permissions(token, fs::perms::owner_read | fs::perms::owner_write,
                     fs::perm_options::replace);
     // port 0: the server picks one and logs it, as an operator would read it
+    bearer_token_ = kToken;  // every gRPC call of the fixture sends it
     start({"--token-file", token, "--http-listen", "127.0.0.1:0"});
     const std::regex logged(R"(dashboard on http://127\.0\.0\.1:0/ \(port (\d+)\))");
     for (int i = 0; i < 200 && http_port_ == 0; ++i) {
@@ -44,67 +45,12 @@ class Dashboard : public Service {
   }
   void TearDown() override { fs::remove_all(token_dir_); }
 
-  // gRPC with the token
-  static std::unique_ptr<grpc::ClientContext> authed() {
-    auto c = ctx();
-    c->AddMetadata("authorization", std::string("Bearer ") + kToken);
-    return c;
-  }
-  v1::Job submit_authed(const std::string& json_case) {
-    v1::SubmitCaseRequest req;
-    req.mutable_spec()->set_case_json(json_case);
+  v1::Job submit_ok(const std::string& json_case) {
     v1::Job job;
-    const grpc::Status st = stub_->SubmitCase(authed().get(), req, &job);
+    const grpc::Status st = submit(json_case, &job);
     EXPECT_TRUE(st.ok()) << st.error_message();
     return job;
   }
-  v1::Job get_authed(const std::string& id) {
-    v1::GetJobRequest req;
-    req.set_id(id);
-    v1::Job job;
-    EXPECT_TRUE(stub_->GetJob(authed().get(), req, &job).ok());
-    return job;
-  }
-  v1::Job wait_authed(const std::string& id, std::function<bool(const v1::Job&)> done) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    v1::Job j;
-    while (std::chrono::steady_clock::now() < end) {
-      j = get_authed(id);
-      if (done(j)) return j;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    ADD_FAILURE() << "timed out waiting on " << id;
-    return j;
-  }
-  // StreamLoads from 0 until `count` samples (or the end)
-  std::vector<v1::LoadSample> stream_authed(const std::string& id, std::size_t count) {
-    auto c = authed();
-    v1::StreamLoadsRequest req;
-    req.set_id(id);
-    auto reader = stub_->StreamLoads(c.get(), req);
-    std::vector<v1::LoadSample> out;
-    v1::LoadBatch b;
-    while (out.size() < count && reader->Read(&b)) {
-      for (const auto& s : b.samples()) out.push_back(s);
-      if (b.end_of_stream()) break;
-    }
-    c->TryCancel();
-    reader->Finish();
-    return out;
-  }
-  std::string download_authed(const std::string& id, const std::string& file) {
-    auto c = authed();
-    v1::DownloadResultRequest req;
-    req.set_id(id);
-    req.set_file(file);
-    auto reader = stub_->DownloadResult(c.get(), req);
-    std::string data;
-    v1::FileChunk chunk;
-    while (reader->Read(&chunk)) data += chunk.data();
-    EXPECT_TRUE(reader->Finish().ok());
-    return data;
-  }
-
   // HTTP, with the token unless `token` says otherwise ("" : no header at all)
   httplib::Result http(const std::string& path, const char* token = kToken) {
     httplib::Client c("127.0.0.1", http_port_);
@@ -130,10 +76,10 @@ class Dashboard : public Service {
 
 TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   // one job long enough to be watched running; a short one and an ensemble queued behind it
-  const v1::Job live = submit_authed(small_case(30.0));
-  const v1::Job quick = submit_authed(small_case(0.05));
-  const v1::Job ens = submit_authed(small_case(0.03, 30, R"(, "ensemble": {"members": 2})"));
-  wait_authed(live.id(), [](const v1::Job& j) {
+  const v1::Job live = submit_ok(small_case(30.0));
+  const v1::Job quick = submit_ok(small_case(0.05));
+  const v1::Job ens = submit_ok(small_case(0.03, 30, R"(, "ensemble": {"members": 2})"));
+  wait_for(live.id(), [](const v1::Job& j) {
     // past the boulders' arrival at the dam (about 0.2 s), so that the samples compared below
     // carry loads, not only zeros
     return j.state() == v1::RUNNING && j.progress().sim_time_s() > 0.25;
@@ -157,7 +103,7 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   // one job: the design load (Eq. 24) and the method that stands for the measurement, as the
   // job record has them
   const json one = api("/api/jobs/" + live.id());
-  const v1::Job rec = get_authed(live.id());
+  const v1::Job rec = get(live.id());
   ASSERT_GT(rec.estimate().design_load_n(), 0.0);
   EXPECT_EQ(one["design_load_n"].get<double>(), rec.estimate().design_load_n());
   EXPECT_EQ(one["measured_by"], rec.estimate().measured_by());
@@ -179,7 +125,7 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   std::vector<json> http_samples;
   for (const auto& s : a["samples"]) http_samples.push_back(s);
   for (const auto& s : b["samples"]) http_samples.push_back(s);
-  const auto grpc_samples = stream_authed(live.id(), http_samples.size());
+  const auto grpc_samples = stream(live.id(), 0, static_cast<int>(http_samples.size()));
   ASSERT_GE(grpc_samples.size(), http_samples.size());
   const std::string by = rec.estimate().measured_by();
   for (std::size_t i = 0; i < http_samples.size(); ++i) {
@@ -204,8 +150,8 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   v1::CancelJobRequest cr;
   cr.set_id(live.id());
   v1::Job ignored;
-  ASSERT_TRUE(stub_->CancelJob(authed().get(), cr, &ignored).ok());
-  const v1::Job done = wait_authed(quick.id(), final);
+  ASSERT_TRUE(stub_->CancelJob(ctx().get(), cr, &ignored).ok());
+  const v1::Job done = wait_for(quick.id(), final);
   ASSERT_EQ(done.state(), v1::SUCCEEDED) << done.error();
 
   // a finished job: the whole curve in batches (max), ending with done
@@ -227,7 +173,7 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
     auto r = http("/api/jobs/" + quick.id() + "/files/" + f);
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 200) << f;
-    EXPECT_EQ(r->body, download_authed(quick.id(), f)) << f;
+    EXPECT_EQ(r->body, download(quick.id()).at(f)) << f;
     EXPECT_NE(r->get_header_value("Content-Disposition").find(f), std::string::npos);
   }
   std::string vtk;
@@ -237,7 +183,7 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   auto rv = http("/api/jobs/" + quick.id() + "/files/" + vtk);
   ASSERT_TRUE(rv);
   EXPECT_EQ(rv->status, 200);
-  EXPECT_EQ(rv->body, download_authed(quick.id(), vtk));
+  EXPECT_EQ(rv->body, download(quick.id()).at(vtk));
 
   // path traversal: nothing but a listed name is served, however it is spelled
   for (const std::string bad :
@@ -260,7 +206,7 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
   EXPECT_EQ(badfrom->status, 400);
 
   // the ensemble: its members, every sample tagged with its member
-  const v1::Job e = wait_authed(ens.id(), final);
+  const v1::Job e = wait_for(ens.id(), final);
   ASSERT_EQ(e.state(), v1::SUCCEEDED) << e.error();
   const json ej = api("/api/jobs/" + ens.id());
   EXPECT_EQ(ej["kind"], "ensemble");
@@ -274,8 +220,8 @@ TEST_F(Dashboard, ServesTheJobsAndALiveCurveEqualToStreamLoads) {
 }
 
 TEST_F(Dashboard, ApiNeedsTheTokenThePageDoesNot) {
-  const v1::Job job = submit_authed(small_case(0.02));
-  wait_authed(job.id(), final);
+  const v1::Job job = submit_ok(small_case(0.02));
+  wait_for(job.id(), final);
   const std::vector<std::string> paths = {"/api/jobs",
                                           "/api/jobs/" + job.id(),
                                           "/api/jobs/" + job.id() + "/loads?from=0",
@@ -335,16 +281,11 @@ TEST(DashboardFlags, BadAddressesAreRefusedNamingTheFlag) {
                       fs::perm_options::replace);
       extra = " --token-file " + dir + "/token";
     }
-    const std::string cmd = std::string(server_binary()) +
-                            " --listen 127.0.0.1:" + std::to_string(free_port()) + " --data-dir " +
-                            dir + " --http-listen " + addr + extra + " 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string out;
-    char buf[512];
-    while (std::fgets(buf, sizeof(buf), p)) out += buf;
-    const int rc = ::pclose(p);
-    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2) << bad << ": " << out;
+    const CommandResult r =
+        run_command(server_binary() + " --listen 127.0.0.1:" + std::to_string(free_port()) +
+                    " --data-dir " + dir + " --http-listen " + addr + extra + " 2>&1");
+    const std::string& out = r.output;
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << out;
     EXPECT_NE(out.find("--http-listen"), std::string::npos) << bad << ": " << out;
     if (addr == "0.0.0.0:0") {
       EXPECT_NE(out.find("not loopback"), std::string::npos) << out;

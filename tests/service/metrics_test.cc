@@ -36,16 +36,10 @@ std::uint64_t disk_bytes(const std::string& dir) {
 std::string promtool_check(const std::string& text, const std::string& dir) {
   const std::string file = dir + "/scrape.txt";
   std::ofstream(file) << text;
-  const std::string cmd = "promtool check metrics < " + file + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return "cannot run promtool";
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof(buf), p)) out += buf;
-  const int rc = ::pclose(p);
-  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127)
+  const CommandResult r = run_command("promtool check metrics < " + file + " 2>&1");
+  if (r.exit_code == 127)
     return "promtool not found: install Debian's prometheus package (deploy/install-deps.sh)";
-  return rc == 0 ? "" : "promtool check metrics failed:\n" + out;
+  return r.exit_code == 0 ? "" : "promtool check metrics failed:\n" + r.output;
 }
 
 class Metrics : public Service {
@@ -165,17 +159,11 @@ TEST_F(Metrics, ScrapedWhileAJobRunsAndAStreamIsOpen) {
 TEST(MetricsFlags, BadAddressesAreRefusedNamingTheFlag) {
   for (const std::string bad : {"nonsense", "127.0.0.1:99999", "127.0.0.1:x", "256.1.1.1:9000"}) {
     const std::string dir = temp_dir("metrics-bad");
-    const std::string cmd = std::string(server_binary()) +
-                            " --listen 127.0.0.1:" + std::to_string(free_port()) + " --data-dir " +
-                            dir + " --metrics-listen " + bad + " 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string out;
-    char buf[512];
-    while (std::fgets(buf, sizeof(buf), p)) out += buf;
-    const int rc = ::pclose(p);
-    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
-    EXPECT_NE(out.find("--metrics-listen"), std::string::npos) << bad << ": " << out;
+    const CommandResult r =
+        run_command(server_binary() + " --listen 127.0.0.1:" + std::to_string(free_port()) +
+                    " --data-dir " + dir + " --metrics-listen " + bad + " 2>&1");
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--metrics-listen"), std::string::npos) << bad << ": " << r.output;
     std::filesystem::remove_all(dir);
   }
 }

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -40,6 +41,23 @@ inline std::string temp_dir(const std::string& tag) {
       (std::filesystem::temp_directory_path() / ("sabodem-" + tag + "-XXXXXX")).string();
   char* d = ::mkdtemp(t.data());
   return d ? std::string(d) : t;
+}
+
+// A shell command's exit status (-1: it did not exit) and what it wrote to stdout (and stderr
+// when the command says 2>&1).
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;
+};
+inline CommandResult run_command(const std::string& cmd) {
+  CommandResult r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[512];
+  while (std::fgets(buf, sizeof(buf), p)) r.output += buf;
+  const int rc = ::pclose(p);
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return r;
 }
 
 // A channel with its own subchannels: gRPC otherwise shares connections between channels to the

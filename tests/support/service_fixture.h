@@ -57,11 +57,16 @@ class Service : public ::testing::Test {
     channel_ = fresh_channel(server_->address());
     stub_ = Simulation::NewStub(channel_);
   }
-  static std::unique_ptr<grpc::ClientContext> ctx(double seconds = 60) {
+  // A call's context: a deadline, and the bearer token when the test's server wants one.
+  std::unique_ptr<grpc::ClientContext> ctx(double seconds = 60) const {
     auto c = std::make_unique<grpc::ClientContext>();
     c->set_deadline(std::chrono::system_clock::now() +
                     std::chrono::milliseconds(static_cast<long>(seconds * 1000)));
+    authorize(*c);
     return c;
+  }
+  void authorize(grpc::ClientContext& c) const {
+    if (!bearer_token_.empty()) c.AddMetadata("authorization", "Bearer " + bearer_token_);
   }
   grpc::Status submit(const std::string& json, v1::Job* job, const std::string& rid = "") {
     v1::SubmitCaseRequest req;
@@ -97,6 +102,7 @@ class Service : public ::testing::Test {
   // Every sample from from_seq on; stops after `stop_after` samples when > 0.
   std::vector<v1::LoadSample> stream(const std::string& id, std::int64_t from, int stop_after = 0) {
     grpc::ClientContext c;
+    authorize(c);
     v1::StreamLoadsRequest req;
     req.set_id(id);
     req.set_from_seq(from);
@@ -117,6 +123,7 @@ class Service : public ::testing::Test {
   }
   std::map<std::string, std::string> download(const std::string& id) {
     grpc::ClientContext c;
+    authorize(c);
     v1::DownloadResultRequest req;
     req.set_id(id);
     auto reader = stub_->DownloadResult(&c, req);
@@ -128,6 +135,7 @@ class Service : public ::testing::Test {
   }
 
   std::string dir_;
+  std::string bearer_token_;  // sent with every call when set (a server with --token-file)
   std::unique_ptr<ServerProcess> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<Simulation::Stub> stub_;

@@ -38,7 +38,13 @@ const std::vector<HelpTopic>& help_topics() {
        "case.json         the case as submitted, with the build that ran it (provenance); it\n"
        "                  runs again as it is\n"
        "loads.png/.svg    the load chart\n"
-       "snapshots.pvd, vtk/  particle and dam snapshots for ParaView\n"},
+       "snapshots.pvd, vtk/  boulder and dam snapshots for ParaView (binary, zlib): boulders\n"
+       "                  with diameter (a radius-0.5 sphere glyph scaled by it is true size),\n"
+       "                  the dam with member, contact force, axial and bending stress and\n"
+       "                  utilisation per element; vtk/flume.vtp the bed and walls. World frame\n"
+       "                  (gravity -z) unless output.vtk_frame is BED\n"
+       "view.py           after `sabodem view DIR`: paraview --script=DIR/view.py opens it all\n"
+       "                  set up (pvbatch DIR/view.py --screenshot out.png for an image)\n"},
       {"cases", "writing a case file", "",
        "A case is proto3 JSON of sabodem.v1.Case (share/sabodem/proto/sabodem/v1/case.proto, with\n"
        "every field's default in its comment). Absent fields take the paper's 1/40 flume values;\n"

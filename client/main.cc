@@ -27,6 +27,7 @@
 #include "client/help_topics.h"
 #include "client/live_view.h"
 #include "client/load_plot.h"
+#include "client/view_script.h"
 #include "engine/core/version.h"
 #include "server/case_schema.h"
 #include "server/proto_json.h"
@@ -626,6 +627,10 @@ int main(int argc, char** argv) {
       "health", "is the server serving? (gRPC health service; exit 0 when SERVING: probes)");
   auto* validate_cmd = app.add_subcommand("validate", "check a case and estimate the run");
   validate_cmd->add_option("case", case_path, "case file")->required();
+  std::string view_dir;
+  auto* view_cmd = app.add_subcommand(
+      "view", "write DIR/view.py: the results' VTK series set up in ParaView (glyphs, tubes)");
+  view_cmd->add_option("dir", view_dir, "results folder (holds snapshots.pvd)")->required();
   std::string topic;
   bool man_sections = false;
   auto* schema_cmd = app.add_subcommand(
@@ -644,6 +649,21 @@ int main(int argc, char** argv) {
   if (*help_cmd) return cmd_help(app, topic, man_sections);
   if (*schema_cmd) {
     std::fputs(server::case_json_schema().c_str(), stdout);
+    return kOk;
+  }
+  if (*view_cmd) {  // local files only: no server
+    auto script = write_view_script(view_dir);
+    if (!script)
+      return fail(script.error().field == "DIR" ? kNotFound : kError, script.error().message);
+    if (g.output == "json") {
+      std::string quoted;
+      for (char c : *script)
+        quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      std::cout << "{\"script\": \"" << quoted << "\"}\n";
+    } else {
+      std::printf("wrote %s\n  paraview --script=%s\n  pvbatch %s --screenshot view.png\n",
+                  script->c_str(), script->c_str(), script->c_str());
+    }
     return kOk;
   }
   std::signal(SIGINT, on_sigint);

@@ -19,6 +19,8 @@ build_packages=(
   libeigen3-dev libspdlog-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libcli11-dev libcairo2-dev
+  # the results' VTK files zlib-compressed
+  zlib1g-dev
   # the server's Prometheus endpoint (HTTP); the man pages
   libcpp-httplib-dev help2man
   # strict case-file JSON (RFC 8259, UTF-8) before protobuf's lenient parser; google.rpc.Status and
@@ -35,6 +37,9 @@ packages=(
   prometheus
   # headless Chromium, to load the dashboard (--http-listen) in a real browser
   chromium
+  # ParaView's Python and a virtual X server: `sabodem view`'s script rendered headless
+  # (Debian's ParaView cannot render offscreen without a display)
+  python3-paraview xvfb
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
   # the design-office plot example, and openssl to make the TLS test's certificate
   python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl

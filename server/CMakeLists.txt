@@ -1,5 +1,7 @@
 find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# the results' VTK files zlib-compressed (vtk_poly_data.h); without zlib they are raw binary
+find_package(ZLIB)
 
 # The dashboard's page (server/dashboard/: HTML, CSS, JavaScript) compiled into the server as
 # bytes, at build time, into the build tree: an installed server needs no asset path.
@@ -24,6 +26,7 @@ add_library(sabodem_server_lib
   job_checkpoint.cc
   job_manager.cc
   result_files.cc
+  vtk_poly_data.cc
   simulation_service.cc
   server_runtime.cc
   metrics_endpoint.cc
@@ -39,6 +42,10 @@ target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})
+if(ZLIB_FOUND)
+  target_link_libraries(sabodem_server_lib PRIVATE ZLIB::ZLIB)
+  target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_HAVE_ZLIB)
+endif()
 # the build a checkpoint names (server/job_checkpoint.h)
 target_compile_definitions(sabodem_server_lib PRIVATE SABODEM_VERSION="${PROJECT_VERSION}"
   SABODEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} native=${SABODEM_NATIVE} sanitize=${SABODEM_SANITIZE}")

@@ -440,6 +440,8 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(o, sample_interval_s, s.output.sample_interval_s);
   TAKE(o, snapshot_interval_s, s.output.snapshot_interval_s);
   TAKE(o, checkpoint_interval_s, s.output.checkpoint_interval_s);
+  if (o.vtk_frame() == v1::BED) s.output.vtk_world_frame = false;
+  if (o.vtk_frame() == v1::WORLD) s.output.vtk_world_frame = true;
 
   // The paper's figure times scaled by Froude similarity to the scene's length (its largest
   // boulder): the same physical moment of the flow at any scale (case.proto Figures).
@@ -562,6 +564,7 @@ v1::Case to_proto(const CaseSettings& s) {
   o->set_sample_interval_s(s.output.sample_interval_s);
   o->set_snapshot_interval_s(s.output.snapshot_interval_s);
   o->set_checkpoint_interval_s(s.output.checkpoint_interval_s);
+  o->set_vtk_frame(s.output.vtk_world_frame ? v1::WORLD : v1::BED);
   v1::Design* d = c.mutable_design();
   d->set_internal_friction_deg(s.design.internal_friction_deg);
   d->set_unit_weight_n_m3(s.design.unit_weight_n_m3);

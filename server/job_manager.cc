@@ -78,6 +78,16 @@ v1::SnapshotChunk to_proto(const Snapshot& s, std::int64_t index) {
     out.add_radii(static_cast<float>(s.radius[i]));
     out.add_half_lengths(static_cast<float>(s.half_length[i]));
   }
+  for (const ElementLoad& el : s.element) {
+    out.add_element_members(el.member);
+    out.add_element_member_kinds(static_cast<std::uint32_t>(el.member_kind));
+    for (int c = 0; c < 3; ++c) out.add_element_contact_forces(static_cast<float>(el.contact[c]));
+    out.add_element_axial_forces_n(static_cast<float>(el.axial_n));
+    out.add_element_bending_moments_nm(static_cast<float>(el.bending_nm));
+    out.add_element_axial_stresses_pa(static_cast<float>(el.stress.axial_pa));
+    out.add_element_bending_stresses_pa(static_cast<float>(el.stress.bending_pa));
+    out.add_element_utilisations(static_cast<float>(el.utilisation));
+  }
   return out;
 }
 
@@ -323,12 +333,14 @@ Derived derive(const Scene& scene, const CaseSettings& c, int members) {
                     ? std::min(std::floor(end / c.output.snapshot_interval_s), steps_one) + 1
                     : 0.0;
   // record sizes as LoadSample and SnapshotChunk encode them (8 bytes of frame each): a sample
-  // ~70 bytes and ~50 per dam member, a snapshot ~50 bytes per element
+  // ~70 bytes and ~50 per dam member, a snapshot ~50 bytes per element and ~45 more per dam
+  // element (member, kind, contact force, spring forces, stresses, utilisation)
   const double members_of_dam = static_cast<double>(scene.world->structure().members.size());
-  const double elements = static_cast<double>(scene.info.boulders + scene.info.structure_cylinders +
-                                              scene.info.structure_spheres);
-  d.stored_bytes =
-      d.samples * (78.0 + 50.0 * members_of_dam) + d.snapshots * (24.0 + 50.0 * elements);
+  const double dam_elements =
+      static_cast<double>(scene.info.structure_cylinders + scene.info.structure_spheres);
+  const double elements = static_cast<double>(scene.info.boulders) + dam_elements;
+  d.stored_bytes = d.samples * (78.0 + 50.0 * members_of_dam) +
+                   d.snapshots * (24.0 + 50.0 * elements + 45.0 * dam_elements);
   return d;
 }
 
@@ -1220,6 +1232,15 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   }
   // VTK series from the stored snapshots
   std::filesystem::create_directories(rdir + "/vtk");
+  const VtkOptions vtk{.compress = true,
+                       .world_frame = e->settings.output.vtk_world_frame,
+                       .slope_deg = e->settings.flume.slope_deg};
+  if (auto flume = write_flume_vtp(rdir + "/vtk", e->settings, vtk); flume) {
+    files.push_back("vtk/" + *flume);
+  } else {
+    finish(e, v1::FAILED, flume.error().to_string());
+    return;
+  }
   std::vector<std::pair<double, std::vector<std::string>>> steps_pvd;
   const std::size_t nsnap = snaps->size();
   for (std::size_t i = 0; i < nsnap; ++i) {
@@ -1227,7 +1248,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     if (!rec || rec->empty()) break;
     v1::SnapshotChunk chunk;
     chunk.ParseFromString(rec->front());
-    auto names = write_snapshot_vtp(rdir + "/vtk", static_cast<int>(i), chunk);
+    auto names = write_snapshot_vtp(rdir + "/vtk", static_cast<int>(i), chunk, vtk);
     if (!names) {
       finish(e, v1::FAILED, names.error().to_string());
       return;

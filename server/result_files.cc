@@ -10,8 +10,10 @@
 #include <map>
 #include <sstream>
 
+#include "engine/scene/case_builder.h"
 #include "server/proto_json.h"
 #include "server/record_log.h"
+#include "server/vtk_poly_data.h"
 
 namespace sabodem::server {
 
@@ -105,96 +107,174 @@ std::string summary_json(const v1::Summary& s) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+// The files' frame: the engine's bed coordinates, or turned about y by the slope so that gravity,
+// g (sin theta, 0, -cos theta) in bed coordinates, points along -z.
+struct Frame {
+  double c = 1.0, s = 0.0;
+  explicit Frame(const VtkOptions& o) {
+    if (!o.world_frame) return;
+    const double theta = o.slope_deg * 3.14159265358979323846 / 180.0;
+    c = std::cos(theta);
+    s = std::sin(theta);
+  }
+  void put(std::vector<float>& out, double x, double y, double z) const {
+    out.push_back(static_cast<float>(c * x + s * z));
+    out.push_back(static_cast<float>(y));
+    out.push_back(static_cast<float>(-s * x + c * z));
+  }
+  void put(std::vector<float>& out, const google::protobuf::RepeatedField<float>& v, int i) const {
+    if (3 * i + 2 >= v.size()) {
+      out.insert(out.end(), 3, 0.0f);
+      return;
+    }
+    put(out, v.Get(3 * i), v.Get(3 * i + 1), v.Get(3 * i + 2));
+  }
+};
+
+float at(const google::protobuf::RepeatedField<float>& v, int i) {
+  return i < v.size() ? v.Get(i) : 0.0f;
+}
+
+}  // namespace
+
 Result<std::vector<std::string>> write_snapshot_vtp(const std::string& dir, int index,
-                                                    const v1::SnapshotChunk& s) {
+                                                    const v1::SnapshotChunk& s,
+                                                    const VtkOptions& options) {
+  const Frame frame(options);
   std::vector<int> boulders, spheres, cylinders;
+  // element[i]: entry i's place among the structure entries (the element_* fields' index)
+  std::vector<int> element(s.ids_size(), -1);
+  int structure = 0;
   for (int i = 0; i < s.ids_size(); ++i) {
     if (s.kinds(i) == 0) {
       boulders.push_back(i);
-    } else if (s.shapes(i) == 0) {
-      spheres.push_back(i);
-    } else {
-      cylinders.push_back(i);
+      continue;
     }
+    element[i] = structure++;
+    (s.shapes(i) == 0 ? spheres : cylinders).push_back(i);
   }
   std::vector<std::string> names;
   char name[64];
-  // ---- boulders: points ----
+  // ---- boulders: a vertex each; a sphere glyph of radius 0.5 scaled by `diameter` is the boulder
   {
-    std::ostringstream os;
-    os << std::setprecision(7);
-    os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
-          "byte_order=\"LittleEndian\">\n  <PolyData>\n    <Piece NumberOfPoints=\""
-       << boulders.size() << "\" NumberOfVerts=\"" << boulders.size()
-       << "\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
-    os << "      <Points>\n        <DataArray type=\"Float32\" NumberOfComponents=\"3\" "
-          "format=\"ascii\">\n          ";
-    for (int i : boulders)
-      os << s.positions(3 * i) << ' ' << s.positions(3 * i + 1) << ' ' << s.positions(3 * i + 2)
-         << ' ';
-    os << "\n        </DataArray>\n      </Points>\n      <PointData Scalars=\"radius\" "
-          "Vectors=\"velocity\">\n";
-    os << "        <DataArray type=\"Float32\" Name=\"radius\" format=\"ascii\">\n          ";
-    for (int i : boulders) os << s.radii(i) << ' ';
-    os << "\n        </DataArray>\n        <DataArray type=\"Float32\" Name=\"velocity\" "
-          "NumberOfComponents=\"3\" format=\"ascii\">\n          ";
-    for (int i : boulders)
-      os << s.velocities(3 * i) << ' ' << s.velocities(3 * i + 1) << ' ' << s.velocities(3 * i + 2)
-         << ' ';
-    os << "\n        </DataArray>\n        <DataArray type=\"UInt32\" Name=\"id\" "
-          "format=\"ascii\">\n          ";
-    for (int i : boulders) os << s.ids(i) << ' ';
-    os << "\n        </DataArray>\n      </PointData>\n      <Verts>\n        <DataArray "
-          "type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < boulders.size(); ++k) os << k << ' ';
-    os << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-          "format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < boulders.size(); ++k) os << k + 1 << ' ';
-    os << "\n        </DataArray>\n      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+    VtkPolyData p;
+    std::vector<float> diameter, radius, velocity, speed;
+    std::vector<std::uint32_t> id;
+    for (int i : boulders) {
+      p.verts.push_back(static_cast<std::int64_t>(p.points.size() / 3));
+      frame.put(p.points, s.positions(), i);
+      frame.put(velocity, s.velocities(), i);
+      const float* v = velocity.data() + velocity.size() - 3;
+      speed.push_back(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+      radius.push_back(s.radii(i));
+      diameter.push_back(2.0f * s.radii(i));
+      id.push_back(s.ids(i));
+    }
+    p.point_floats("diameter", diameter);
+    p.point_floats("radius", radius);
+    p.point_floats("velocity", velocity, 3);
+    p.point_floats("speed", speed);
+    p.point_uints("id", id);
     std::snprintf(name, sizeof(name), "boulders_%05d.vtp", index);
-    if (Status st = write_file_atomic(dir + "/" + name, os.str()); !st) return st.error();
+    if (Status st = write_file_atomic(dir + "/" + name, p.serialise(options.compress)); !st)
+      return st.error();
     names.push_back(name);
   }
-  // ---- dam: a line per cylinder (its two tips), a vertex per joint sphere ----
+  // ---- dam: a vertex per joint sphere, then a line per cylinder (its two tips); cell data in
+  // that order, the element's loads from the engine (ElementLoad)
   {
-    const std::size_t npts = 2 * cylinders.size() + spheres.size();
-    std::ostringstream os;
-    os << std::setprecision(7);
-    os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
-          "byte_order=\"LittleEndian\">\n  <PolyData>\n    <Piece NumberOfPoints=\""
-       << npts << "\" NumberOfVerts=\"" << spheres.size() << "\" NumberOfLines=\""
-       << cylinders.size() << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
-    os << "      <Points>\n        <DataArray type=\"Float32\" NumberOfComponents=\"3\" "
-          "format=\"ascii\">\n          ";
-    for (int i : cylinders)
-      for (double sign : {-1.0, 1.0})
+    VtkPolyData p;
+    std::vector<float> radius, diameter;  // per point, for the tube and glyph filters
+    std::vector<std::int32_t> id, member, member_kind;
+    std::vector<float> cell_radius, contact, contact_n, axial_n, moment, axial_pa, bending_pa,
+        utilisation;
+    const auto cell = [&](int i) {
+      const int e = element[i];
+      const bool has = e >= 0 && e < s.element_members_size();
+      id.push_back(static_cast<std::int32_t>(s.ids(i)));
+      cell_radius.push_back(s.radii(i));
+      member.push_back(has ? s.element_members(e) : -1);
+      member_kind.push_back(has && e < s.element_member_kinds_size()
+                                ? static_cast<std::int32_t>(s.element_member_kinds(e))
+                                : 5);
+      if (has) {
+        frame.put(contact, s.element_contact_forces(), e);
+      } else {
+        contact.insert(contact.end(), 3, 0.0f);
+      }
+      const float* f = contact.data() + contact.size() - 3;
+      contact_n.push_back(std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+      axial_n.push_back(has ? at(s.element_axial_forces_n(), e) : 0.0f);
+      moment.push_back(has ? at(s.element_bending_moments_nm(), e) : 0.0f);
+      axial_pa.push_back(has ? at(s.element_axial_stresses_pa(), e) : 0.0f);
+      bending_pa.push_back(has ? at(s.element_bending_stresses_pa(), e) : 0.0f);
+      utilisation.push_back(has ? at(s.element_utilisations(), e) : 0.0f);
+    };
+    for (int i : spheres) {
+      p.verts.push_back(static_cast<std::int64_t>(p.points.size() / 3));
+      frame.put(p.points, s.positions(), i);
+      radius.push_back(s.radii(i));
+      cell(i);
+    }
+    for (int i : cylinders) {
+      const std::int64_t first = static_cast<std::int64_t>(p.points.size() / 3);
+      for (double sign : {-1.0, 1.0}) {
+        double x[3];
         for (int c = 0; c < 3; ++c)
-          os << s.positions(3 * i + c) + sign * s.half_lengths(i) * s.axes(3 * i + c) << ' ';
-    for (int i : spheres)
-      for (int c = 0; c < 3; ++c) os << s.positions(3 * i + c) << ' ';
-    os << "\n        </DataArray>\n      </Points>\n      <PointData Scalars=\"radius\">\n";
-    os << "        <DataArray type=\"Float32\" Name=\"radius\" format=\"ascii\">\n          ";
-    for (int i : cylinders) os << s.radii(i) << ' ' << s.radii(i) << ' ';
-    for (int i : spheres) os << s.radii(i) << ' ';
-    os << "\n        </DataArray>\n      </PointData>\n";
-    os << "      <Verts>\n        <DataArray type=\"Int64\" Name=\"connectivity\" "
-          "format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < spheres.size(); ++k) os << 2 * cylinders.size() + k << ' ';
-    os << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-          "format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < spheres.size(); ++k) os << k + 1 << ' ';
-    os << "\n        </DataArray>\n      </Verts>\n      <Lines>\n        <DataArray "
-          "type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < cylinders.size(); ++k) os << 2 * k << ' ' << 2 * k + 1 << ' ';
-    os << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-          "format=\"ascii\">\n          ";
-    for (std::size_t k = 0; k < cylinders.size(); ++k) os << 2 * (k + 1) << ' ';
-    os << "\n        </DataArray>\n      </Lines>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+          x[c] = s.positions(3 * i + c) + sign * s.half_lengths(i) * s.axes(3 * i + c);
+        frame.put(p.points, x[0], x[1], x[2]);
+        radius.push_back(s.radii(i));
+      }
+      p.lines.emplace_back(first, first + 1);
+      cell(i);
+    }
+    for (float r : radius) diameter.push_back(2.0f * r);
+    p.point_floats("radius", radius);
+    p.point_floats("diameter", diameter);
+    p.cell_ints("id", id);
+    p.cell_ints("member", member);
+    p.cell_ints("member_kind", member_kind);
+    p.cell_floats("radius", cell_radius);
+    p.cell_floats("contact_force", contact, 3);
+    p.cell_floats("contact_force_n", contact_n);
+    p.cell_floats("axial_force_n", axial_n);
+    p.cell_floats("bending_moment_nm", moment);
+    p.cell_floats("axial_stress_pa", axial_pa);
+    p.cell_floats("bending_stress_pa", bending_pa);
+    p.cell_floats("utilisation", utilisation);
     std::snprintf(name, sizeof(name), "dam_%05d.vtp", index);
-    if (Status st = write_file_atomic(dir + "/" + name, os.str()); !st) return st.error();
+    if (Status st = write_file_atomic(dir + "/" + name, p.serialise(options.compress)); !st)
+      return st.error();
     names.push_back(name);
   }
   return names;
+}
+
+Result<std::string> write_flume_vtp(const std::string& dir, const CaseSettings& c,
+                                    const VtkOptions& options) {
+  const Frame frame(options);
+  VtkPolyData p;
+  std::vector<std::int32_t> surface;
+  const std::vector<Plane> planes = flume_planes(c);
+  // bed, left wall, right wall: the channel a viewer looks into (the upstream end would hide it)
+  for (std::size_t k = 0; k < planes.size() && k < 3; ++k) {
+    const Plane& pl = planes[k];
+    std::vector<std::int64_t> quad;
+    for (const auto& [su, sv] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}}) {
+      const Vec3 x = pl.origin + su * pl.half_u * pl.axis_u + sv * pl.half_v * pl.axis_v;
+      quad.push_back(static_cast<std::int64_t>(p.points.size() / 3));
+      frame.put(p.points, x.x(), x.y(), x.z());
+    }
+    p.polys.push_back(quad);
+    surface.push_back(static_cast<std::int32_t>(k));
+  }
+  p.cell_ints("surface", surface);  // 0 bed, 1 left wall (y < 0), 2 right wall
+  const std::string name = "flume.vtp";
+  if (Status st = write_file_atomic(dir + "/" + name, p.serialise(options.compress)); !st)
+    return st.error();
+  return name;
 }
 
 std::string pvd(const std::vector<std::pair<double, std::vector<std::string>>>& steps) {

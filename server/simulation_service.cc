@@ -33,6 +33,25 @@ std::string client_of(const grpc::ServerContext* ctx) {
   return colon != std::string::npos && colon != first ? peer.substr(0, colon) : peer;
 }
 
+// Element e of a stored snapshot into the chunk that carries its structure entry.
+void copy_element(const v1::SnapshotChunk& full, int e, v1::SnapshotChunk& c) {
+  c.add_element_members(full.element_members(e));
+  if (e < full.element_member_kinds_size())
+    c.add_element_member_kinds(full.element_member_kinds(e));
+  for (int d = 0; d < 3 && 3 * e + d < full.element_contact_forces_size(); ++d)
+    c.add_element_contact_forces(full.element_contact_forces(3 * e + d));
+  if (e < full.element_axial_forces_n_size())
+    c.add_element_axial_forces_n(full.element_axial_forces_n(e));
+  if (e < full.element_bending_moments_nm_size())
+    c.add_element_bending_moments_nm(full.element_bending_moments_nm(e));
+  if (e < full.element_axial_stresses_pa_size())
+    c.add_element_axial_stresses_pa(full.element_axial_stresses_pa(e));
+  if (e < full.element_bending_stresses_pa_size())
+    c.add_element_bending_stresses_pa(full.element_bending_stresses_pa(e));
+  if (e < full.element_utilisations_size())
+    c.add_element_utilisations(full.element_utilisations(e));
+}
+
 }  // namespace
 
 class SimulationService::StreamSlot {
@@ -368,6 +387,9 @@ grpc::Status SimulationService::StreamSnapshots(grpc::ServerContext* ctx,
       const int n = full.ids_size();
       const int per = std::max<int>(1, static_cast<int>(options_.max_snapshot_chunk_bytes / 48));
       const int chunks = std::max(1, (n + per - 1) / per);
+      // the element fields follow the structure entries: a running count says which are whose
+      const bool has_elements = full.element_members_size() > 0;
+      int element = 0;
       for (int k = 0; k < chunks; ++k) {
         v1::SnapshotChunk c;
         c.set_index(full.index());
@@ -375,6 +397,9 @@ grpc::Status SimulationService::StreamSnapshots(grpc::ServerContext* ctx,
         c.set_chunk(k);
         c.set_chunks(chunks);
         for (int i = k * per; i < std::min(n, (k + 1) * per); ++i) {
+          if (has_elements && full.kinds(i) == 1 && element < full.element_members_size()) {
+            copy_element(full, element++, c);
+          }
           c.add_ids(full.ids(i));
           c.add_kinds(full.kinds(i));
           c.add_shapes(full.shapes(i));

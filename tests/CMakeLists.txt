@@ -39,6 +39,7 @@ sabodem_test(engine_unit unit
     unit/flow_unit_test.cc
     unit/boulder_feed_unit_test.cc
     unit/load_history_unit_test.cc
+    unit/element_load_unit_test.cc
   LIBS sabodem_engine)
 
 
@@ -99,6 +100,12 @@ if(SABODEM_BUILD_SERVER)
     add_test(NAME e2e.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py Cli.test_${t})
     set_tests_properties(e2e.${t} PROPERTIES LABELS e2e ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 600)
   endforeach()
+  # the results' VTK files read back (python3-vtk9) and `sabodem view`'s script rendered by
+  # pvbatch offscreen when python3-paraview is installed (compiled only otherwise), ~15 s
+  add_test(NAME e2e.vtk_results_read_back
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_vtk_results.py)
+  set_tests_properties(e2e.vtk_results_read_back PROPERTIES LABELS e2e
+    ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300)
   # the live dashboard (--http-listen) in Debian's headless Chromium, ~10-15 s; exit 77 (skipped)
   # when no Chromium is installed
   add_test(NAME e2e.dashboard_in_a_browser

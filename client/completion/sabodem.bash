@@ -9,7 +9,7 @@ _sabodem() {
     words=("${COMP_WORDS[@]}")
     cword=$COMP_CWORD
   fi
-  local commands="run submit watch status list cancel resume delete fetch health validate schema help"
+  local commands="run submit watch status list cancel resume delete fetch health validate schema view help"
   local globals="--server --data-dir --token-file --tls-ca --output --plain --help --version"
   local topics="exit-codes environment results cases"
   case $prev in
@@ -50,6 +50,7 @@ _sabodem() {
   case $command in
     run | submit | validate)  # case files
       mapfile -t COMPREPLY < <(compgen -f -X '!*.json' -- "$cur"; compgen -d -- "$cur") ;;
+    view) mapfile -t COMPREPLY < <(compgen -d -- "$cur") ;;  # a results folder
     help) mapfile -t COMPREPLY < <(compgen -W "$topics $commands" -- "$cur") ;;
   esac
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "engine/observe/element_load.h"
+
 namespace sabodem {
 
 void LoadEvaluator::prepare(const Structure& st, const ConnectSprings& sp, const BodyStore& b,
@@ -62,8 +64,6 @@ void LoadEvaluator::evaluate(const Structure& st, const BodyStore& b, const Conn
       }
     }
     if (m < member_own_.size()) {
-      const double area = mem.section.area();
-      const double w = mem.section.section_modulus();
       for (std::uint32_t s : member_own_[m]) {
         const Vec3& lf = sp.local_force[s];
         const Vec3& lm = sp.local_moment[s];
@@ -71,8 +71,9 @@ void LoadEvaluator::evaluate(const Structure& st, const BodyStore& b, const Conn
         const double axial = std::abs(lf.x());
         ml.max_moment_nm = std::max(ml.max_moment_nm, moment);
         ml.max_axial_n = std::max(ml.max_axial_n, axial);
-        if (area > 0.0 && w > 0.0)
-          ml.max_stress_pa = std::max(ml.max_stress_pa, axial / area + moment / w);
+        // the element pictures (element_load.h) take the same formula
+        ml.max_stress_pa =
+            std::max(ml.max_stress_pa, section_stress(mem.section, axial, moment).max_pa);
       }
     }
     if (mem.yield_stress_pa > 0.0) ml.utilisation = ml.max_stress_pa / mem.yield_stress_pa;

@@ -9,6 +9,7 @@
 
 #include "engine/core/math.h"
 #include "engine/core/result.h"
+#include "engine/observe/element_load.h"
 #include "engine/observe/structure_loads.h"
 
 namespace sabodem {
@@ -42,6 +43,9 @@ struct Snapshot {
   std::vector<double> radius;
   std::vector<double> half_length;
   std::vector<Vec3> force;  // total force on the body at this step
+  // one entry per structure entry above (kind kStructure), in their order: what the results'
+  // pictures colour the dam by (contact force, spring forces, stresses, utilisation)
+  std::vector<ElementLoad> element;
 };
 
 class Observer {

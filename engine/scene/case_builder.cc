@@ -253,6 +253,38 @@ std::vector<Error> validate_case(const CaseSettings& c) {
   return v.errors;
 }
 
+// Where the channel starts: behind the pile (or the feed's inlet), at x = 0 at the latest.
+double upstream_end_x(const CaseSettings& c) {
+  const PileLayout pile = pile_layout(c);
+  const BoulderFeedSettings feed = feed_settings(c, pile.release_x);
+  return c.boulders.fed() ? std::min(0.0, feed.box_lo.x())
+                          : std::min(0.0, pile.release_x - pile.rows * pile.pitch);
+}
+
+std::vector<Plane> flume_planes(const CaseSettings& c) {
+  const FlumeSettings& f = c.flume;
+  const double back = upstream_end_x(c);
+  // the channel: bed, two side walls, and a back wall behind the pile (paper: 3 plane elements,
+  // plus the back wall that holds the pile before release)
+  const double len = f.length_m - back;
+  const Vec3 mid(back + 0.5 * len, 0.0, 0.0);
+  Plane bed = Plane::rectangle(mid, Vec3::UnitX(), Vec3::UnitY(), 0.5 * len, 0.5 * f.width_m,
+                               kWallMaterial);
+  bed.name = "bed";
+  Plane left =
+      Plane::rectangle(Vec3(mid.x(), -0.5 * f.width_m, 0.5 * f.wall_height_m), Vec3::UnitZ(),
+                       Vec3::UnitX(), 0.5 * f.wall_height_m, 0.5 * len, kWallMaterial);
+  left.name = "left wall";
+  Plane right =
+      Plane::rectangle(Vec3(mid.x(), 0.5 * f.width_m, 0.5 * f.wall_height_m), Vec3::UnitX(),
+                       Vec3::UnitZ(), 0.5 * len, 0.5 * f.wall_height_m, kWallMaterial);
+  right.name = "right wall";
+  Plane end = Plane::rectangle(Vec3(back, 0.0, 0.5 * f.wall_height_m), Vec3::UnitY(), Vec3::UnitZ(),
+                               0.5 * f.width_m, 0.5 * f.wall_height_m, kWallMaterial);
+  end.name = "upstream end";
+  return {bed, left, right, end};
+}
+
 Result<Scene> build_case(const CaseSettings& c) {
   if (auto errors = validate_case(c); !errors.empty()) return errors.front();
   const FlumeSettings& f = c.flume;
@@ -276,8 +308,7 @@ Result<Scene> build_case(const CaseSettings& c) {
 
   const PileLayout pile = pile_layout(c);
   const BoulderFeedSettings feed = feed_settings(c, pile.release_x);
-  const double back = c.boulders.fed() ? std::min(0.0, feed.box_lo.x())
-                                       : std::min(0.0, pile.release_x - pile.rows * pile.pitch);
+  const double back = upstream_end_x(c);
   ws.remove_outside = true;
   ws.domain.lo = Vec3(back - 0.1, -0.5 * f.width_m - 0.05, -0.2);
   ws.domain.hi = Vec3(f.length_m, 0.5 * f.width_m + 0.05, f.wall_height_m + 1.0);
@@ -291,25 +322,7 @@ Result<Scene> build_case(const CaseSettings& c) {
   World& w = *scene.world;
   SceneInfo& info = scene.info;
 
-  // the channel: bed, two side walls, and a back wall behind the pile (paper: 3 plane elements,
-  // plus the back wall that holds the pile before release)
-  const double len = f.length_m - back;
-  const Vec3 mid(back + 0.5 * len, 0.0, 0.0);
-  Plane bed = Plane::rectangle(mid, Vec3::UnitX(), Vec3::UnitY(), 0.5 * len, 0.5 * f.width_m,
-                               kWallMaterial);
-  bed.name = "bed";
-  Plane left =
-      Plane::rectangle(Vec3(mid.x(), -0.5 * f.width_m, 0.5 * f.wall_height_m), Vec3::UnitZ(),
-                       Vec3::UnitX(), 0.5 * f.wall_height_m, 0.5 * len, kWallMaterial);
-  left.name = "left wall";
-  Plane right =
-      Plane::rectangle(Vec3(mid.x(), 0.5 * f.width_m, 0.5 * f.wall_height_m), Vec3::UnitX(),
-                       Vec3::UnitZ(), 0.5 * len, 0.5 * f.wall_height_m, kWallMaterial);
-  right.name = "right wall";
-  Plane end = Plane::rectangle(Vec3(back, 0.0, 0.5 * f.wall_height_m), Vec3::UnitY(), Vec3::UnitZ(),
-                               0.5 * f.width_m, 0.5 * f.wall_height_m, kWallMaterial);
-  end.name = "upstream end";
-  w.planes() = {bed, left, right, end};
+  w.planes() = flume_planes(c);
   info.planes = w.planes().size();
 
   std::size_t expected = static_cast<std::size_t>(c.boulders.count) + 200;

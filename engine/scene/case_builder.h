@@ -49,4 +49,10 @@ std::vector<Error> validate_case(const CaseSettings& c);
 // Builds the scene and chooses (or checks) the time step. Fails with the first problem found.
 Result<Scene> build_case(const CaseSettings& c);
 
+// The channel's plane elements as build_case places them: bed, left wall, right wall, upstream
+// end (in that order), in bed coordinates. The results' flume picture draws them.
+std::vector<Plane> flume_planes(const CaseSettings& c);
+// x of the channel's upstream end (behind the pile or the feed's inlet; at most 0).
+double upstream_end_x(const CaseSettings& c);
+
 }  // namespace sabodem

@@ -67,6 +67,9 @@ struct OutputSettings {
   double sample_interval_s = 0.005;
   double snapshot_interval_s = 0.1;    // 0: no snapshots
   double checkpoint_interval_s = 1.0;  // simulated time between checkpoints; 0: none
+  // The results' VTK files: true, turned about y by the slope into the world frame (gravity -z,
+  // the flume tilted down as in the laboratory); false, the engine's bed coordinates.
+  bool vtk_world_frame = true;
 };
 
 // Design-guideline loads to compare against (paper Section 4.4).

@@ -487,8 +487,13 @@ Snapshot World::snapshot() const {
   s.time_s = time_;
   s.step = steps_;
   const std::size_t n = bodies_.size();
+  std::vector<ElementLoad> element;
+  if (!structure_.empty())
+    element = element_loads(structure_, bodies_, springs_, contact_loads_.element);
   for (std::size_t i = 0; i < n; ++i) {
     if (bodies_.kind[i] == BodyKind::kAnchor) continue;
+    if (bodies_.kind[i] == BodyKind::kStructure)
+      s.element.push_back(i < element.size() ? element[i] : ElementLoad{});
     s.id.push_back(bodies_.id[i]);
     s.kind.push_back(static_cast<std::uint8_t>(bodies_.kind[i]));
     s.shape.push_back(static_cast<std::uint8_t>(bodies_.shape[i]));

@@ -34,6 +34,7 @@ add_library(sabodem_server_lib
   http_listener.cc
   bearer_token.cc
   wall_time_model.cc
+  ensemble_summary.cc
   ${SABODEM_DASHBOARD_CC}
   json_log_formatter.cc
   proto_json.cc

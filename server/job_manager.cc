@@ -19,6 +19,7 @@
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/ensemble_summary.h"
 #include "server/job_checkpoint.h"
 #include "server/result_files.h"
 
@@ -1078,190 +1079,36 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
     r.steps = w.steps();
     done.push_back(r);
   }
-  std::vector<LoadSummary> summaries;
-  std::vector<std::int64_t> trapped, passed;
-  std::int64_t steps = 0;
-  for (const MemberResult& r : done) {
-    summaries.push_back(r.summary);
-    trapped.push_back(r.trapped);
-    passed.push_back(r.passed);
-    steps += r.steps;
-  }
-
   // ---- results ----
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  auto summary_of = [&](int m) {
-    const LoadSummary& ls = summaries[m];
-    v1::Summary out;
-    out.set_front_arrived(ls.front_arrived);
-    out.set_peak_load_n(ls.peak_load_n);
-    out.set_peak_time_s(ls.peak_time_s);
-    out.set_plateau_complete(ls.plateau_complete);
-    out.set_load_after_front_s(ls.windows.load_after_front_s);
-    out.set_plateau_from_s(ls.windows.plateau_from_s);
-    out.set_plateau_to_s(ls.windows.plateau_to_s);
-    // a figure the run did not reach stays unset (absent in summary.json), its reason beside it
-    if (ls.front_arrived) out.set_front_arrival_s(ls.front_arrival_s);
-    if (ls.has_load_after_front) out.set_load_after_front_n(ls.load_after_front_n);
-    if (ls.plateau_complete) {
-      out.set_plateau_load_n(ls.plateau_load_n);
-      out.set_plateau_sd_n(ls.plateau_sd_n);
-      v1::PlateauByMethod* pm = out.mutable_plateau_by_method_n();
-      pm->set_eq20(ls.plateau_contact_n);
-      pm->set_eq21(ls.plateau_shear_n);
-      pm->set_eq23(ls.plateau_total_n);
-      pm->set_load_cell(ls.plateau_load_cell_n);
-      if (design.sediment_load_n > 0.0)
-        out.set_design_ratio(ls.plateau_load_n / design.sediment_load_n);
-    }
-    for (const auto& [figure, why] : absent_figures(ls)) {
-      v1::AbsentFigure* a = out.add_absent();
-      a->set_figure(figure);
-      a->set_reason(why);
-    }
-    out.set_design_load_n(design.sediment_load_n);
-    if (design.sediment_load_n <= 0.0 && ls.plateau_complete) {
-      v1::AbsentFigure* a = out.add_absent();
-      a->set_figure("design_ratio");
-      a->set_reason("the design load is 0 (no dam height to load)");
-    }
-    out.set_fluid_force_n(design.fluid_force_n);
-    out.set_trapped_boulders(trapped[m]);
-    out.set_passed_boulders(passed[m]);
-    out.set_measured_by(measured == MeasuredLoad::kLoadCell ? "load_cell"
-                        : measured == MeasuredLoad::kTotal  ? "eq23"
-                                                            : "eq20");
-    return out;
-  };
-  v1::Summary summary = summary_of(0);
-  if (members > 1) {
-    // ensemble: the mean of every figure, and its standard deviation beside it
-    std::vector<v1::Summary> all;
-    for (int m = 0; m < members; ++m) all.push_back(summary_of(m));
-    const google::protobuf::Descriptor* d = v1::Summary::descriptor();
-    const google::protobuf::Reflection* r = v1::Summary::GetReflection();
-    v1::Summary mean = all[0], sd;
-    // A figure some members lack (their run ended before its window) is the mean of those that
-    // have it; absent when none has it. The standard deviation needs two.
-    auto mean_sd = [&](auto has, auto get, auto set_mean, auto set_sd) {
-      double s1 = 0, s2 = 0;
-      int k = 0;
-      for (const v1::Summary& x : all) {
-        if (!has(x)) continue;
-        ++k;
-        s1 += get(x);
-        s2 += get(x) * get(x);
-      }
-      if (k == 0) return;
-      const double mu = s1 / k;
-      set_mean(mu);
-      if (k > 1) set_sd(std::sqrt(std::max(0.0, (s2 - k * mu * mu) / (k - 1))));
-    };
-    for (int f = 0; f < d->field_count(); ++f) {
-      const google::protobuf::FieldDescriptor* fd = d->field(f);
-      auto has = [&](const v1::Summary& x) { return !fd->has_presence() || r->HasField(x, fd); };
-      if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_DOUBLE) {
-        mean_sd(
-            has, [&](const v1::Summary& x) { return r->GetDouble(x, fd); },
-            [&](double v) { r->SetDouble(&mean, fd, v); },
-            [&](double v) { r->SetDouble(&sd, fd, v); });
-      } else if (fd->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_INT64) {
-        mean_sd(
-            has, [&](const v1::Summary& x) { return static_cast<double>(r->GetInt64(x, fd)); },
-            [&](double v) { r->SetInt64(&mean, fd, std::llround(v)); },
-            [&](double v) { r->SetInt64(&sd, fd, std::llround(v)); });
-      }
-    }
-    const google::protobuf::Descriptor* pd = v1::PlateauByMethod::descriptor();
-    for (int f = 0; f < pd->field_count(); ++f) {
-      const google::protobuf::FieldDescriptor* fd = pd->field(f);
-      const google::protobuf::Reflection* pr = v1::PlateauByMethod::GetReflection();
-      mean_sd([&](const v1::Summary& x) { return x.has_plateau_by_method_n(); },
-              [&](const v1::Summary& x) { return pr->GetDouble(x.plateau_by_method_n(), fd); },
-              [&](double v) { pr->SetDouble(mean.mutable_plateau_by_method_n(), fd, v); },
-              [&](double v) { pr->SetDouble(sd.mutable_plateau_by_method_n(), fd, v); });
-    }
-    // the ensemble's absences: a figure no member has keeps the first reason given for it
-    mean.clear_absent();
-    std::set<std::string> said;
-    for (const v1::Summary& x : all)
-      for (const v1::AbsentFigure& a : x.absent()) {
-        const google::protobuf::FieldDescriptor* fd = d->FindFieldByName(a.figure());
-        const bool in_mean = fd && !fd->is_repeated() && r->HasField(mean, fd);
-        if (!in_mean && said.insert(a.figure()).second) *mean.add_absent() = a;
-      }
-    summary = mean;
-    *summary.mutable_ensemble_sd() = sd;
-  }
-  summary.set_dt_s(dt);
-  summary.set_inner_dt_s(inner_dt);
-  summary.set_inner_steps(inner_steps);
-  summary.set_steps(steps);
-  summary.set_wall_s(wall);
-  summary.set_ensemble_members(members);
-  summary.set_sabodem_version(version());
-  summary.set_git_revision(git_revision());
+  RunFacts facts;
+  facts.design = design;
+  facts.measured = measured;
+  facts.dt_s = dt;
+  facts.inner_dt_s = inner_dt;
+  facts.inner_steps = inner_steps;
+  facts.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double wall = facts.wall_s;
+  const v1::Summary summary = ensemble_summary(done, facts);
 
-  const std::string rdir = e->files->results_dir();
-  std::vector<std::string> files;
-  auto put = [&](const std::string& name, const std::string& content) -> bool {
-    if (Status s = write_file_atomic(rdir + "/" + name, content); !s) {
-      finish(e, v1::FAILED, s.error().to_string());
-      return false;
-    }
-    files.push_back(name);
-    return true;
-  };
-  const std::shared_ptr<RecordLog>& loads = loads_log;
-  const std::shared_ptr<RecordLog>& snaps = snaps_log;
-  auto records = loads->read(0, loads->size());
-  if (!records) {
-    finish(e, v1::FAILED, records.error().to_string());
+  ResultsInput in;
+  in.dir = e->files->results_dir();
+  in.loads = loads_log.get();
+  in.snapshots = snaps_log.get();
+  in.members.assign(e->job.members().begin(), e->job.members().end());
+  in.ensemble_members = members;
+  in.summary = &summary;
+  if (auto text = store_.read_case(e->job.id())) in.case_text = *text;
+  in.settings = &e->settings;
+  auto files = write_results(in);
+  if (!files) {
+    finish(e, v1::FAILED, files.error().to_string());
     return;
   }
-  std::vector<v1::LoadSample> samples(records->size());
-  for (std::size_t i = 0; i < records->size(); ++i) samples[i].ParseFromString((*records)[i]);
-  const std::vector<v1::MemberInfo> member_info(e->job.members().begin(), e->job.members().end());
-  if (!put("loads.csv", loads_csv(samples, members > 1))) return;
-  if (!put("members.csv", members_csv(samples, member_info))) return;
-  if (members > 1 && !put("loads_band.csv", band_csv(samples, members))) return;
-  if (!put("summary.json", summary_json(summary))) return;
-  {
-    auto text = store_.read_case(e->job.id());
-    if (text && !put("case.json", case_json_with_provenance(*text))) return;
-  }
-  // VTK series from the stored snapshots
-  std::filesystem::create_directories(rdir + "/vtk");
-  const VtkOptions vtk{.compress = true,
-                       .world_frame = e->settings.output.vtk_world_frame,
-                       .slope_deg = e->settings.flume.slope_deg};
-  if (auto flume = write_flume_vtp(rdir + "/vtk", e->settings, vtk); flume) {
-    files.push_back("vtk/" + *flume);
-  } else {
-    finish(e, v1::FAILED, flume.error().to_string());
-    return;
-  }
-  std::vector<std::pair<double, std::vector<std::string>>> steps_pvd;
-  const std::size_t nsnap = snaps->size();
-  for (std::size_t i = 0; i < nsnap; ++i) {
-    auto rec = snaps->read(i, 1);
-    if (!rec || rec->empty()) break;
-    v1::SnapshotChunk chunk;
-    chunk.ParseFromString(rec->front());
-    auto names = write_snapshot_vtp(rdir + "/vtk", static_cast<int>(i), chunk, vtk);
-    if (!names) {
-      finish(e, v1::FAILED, names.error().to_string());
-      return;
-    }
-    for (const std::string& n : *names) files.push_back("vtk/" + n);
-    steps_pvd.emplace_back(chunk.t_s(), *names);
-  }
-  if (nsnap > 0 && !put("snapshots.pvd", pvd(steps_pvd))) return;
   {
     std::lock_guard<std::mutex> lock(e->mu);
     *e->job.mutable_summary() = summary;
     e->job.clear_result_files();
-    for (const std::string& f : files) e->job.add_result_files(f);
+    for (const std::string& f : *files) e->job.add_result_files(f);
     v1::Progress* p = e->job.mutable_progress();
     p->set_fraction(1.0);
     p->set_eta_s(0.0);

@@ -6,11 +6,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "engine/scene/case_builder.h"
+#include "server/case_mapping.h"
 #include "server/proto_json.h"
 #include "server/record_log.h"
 #include "server/vtk_poly_data.h"
@@ -288,6 +290,52 @@ std::string pvd(const std::vector<std::pair<double, std::vector<std::string>>>& 
          << files[part] << "\"/>\n";
   os << "  </Collection>\n</VTKFile>\n";
   return os.str();
+}
+
+Result<std::vector<std::string>> write_results(const ResultsInput& in) {
+  std::vector<std::string> files;
+  auto put = [&](const std::string& name, const std::string& content) -> Status {
+    if (Status s = write_file_atomic(in.dir + "/" + name, content); !s) return s;
+    files.push_back(name);
+    return {};
+  };
+  auto records = in.loads->read(0, in.loads->size());
+  if (!records) return records.error();
+  std::vector<v1::LoadSample> samples(records->size());
+  for (std::size_t i = 0; i < records->size(); ++i) samples[i].ParseFromString((*records)[i]);
+  const bool ensemble = in.ensemble_members > 1;
+  if (Status s = put("loads.csv", loads_csv(samples, ensemble)); !s) return s.error();
+  if (Status s = put("members.csv", members_csv(samples, in.members)); !s) return s.error();
+  if (ensemble)
+    if (Status s = put("loads_band.csv", band_csv(samples, in.ensemble_members)); !s)
+      return s.error();
+  if (Status s = put("summary.json", summary_json(*in.summary)); !s) return s.error();
+  if (in.case_text)
+    if (Status s = put("case.json", case_json_with_provenance(*in.case_text)); !s) return s.error();
+  // VTK series from the stored snapshots
+  std::error_code ec;
+  std::filesystem::create_directories(in.dir + "/vtk", ec);
+  const VtkOptions vtk{.compress = true,
+                       .world_frame = in.settings->output.vtk_world_frame,
+                       .slope_deg = in.settings->flume.slope_deg};
+  auto flume = write_flume_vtp(in.dir + "/vtk", *in.settings, vtk);
+  if (!flume) return flume.error();
+  files.push_back("vtk/" + *flume);
+  std::vector<std::pair<double, std::vector<std::string>>> steps_pvd;
+  const std::size_t nsnap = in.snapshots->size();
+  for (std::size_t i = 0; i < nsnap; ++i) {
+    auto rec = in.snapshots->read(i, 1);
+    if (!rec || rec->empty()) break;
+    v1::SnapshotChunk chunk;
+    chunk.ParseFromString(rec->front());
+    auto names = write_snapshot_vtp(in.dir + "/vtk", static_cast<int>(i), chunk, vtk);
+    if (!names) return names.error();
+    for (const std::string& n : *names) files.push_back("vtk/" + n);
+    steps_pvd.emplace_back(chunk.t_s(), *names);
+  }
+  if (nsnap > 0)
+    if (Status s = put("snapshots.pvd", pvd(steps_pvd)); !s) return s.error();
+  return files;
 }
 
 }  // namespace sabodem::server

@@ -2,6 +2,7 @@
 // tools read: CSV (spreadsheets), VTK XML PolyData with a .pvd series (ParaView), JSON summary.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,8 @@
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::server {
+
+class RecordLog;
 
 extern const char* const kLoadsCsvHeader;
 extern const char* const kMembersCsvHeader;
@@ -43,5 +46,23 @@ Result<std::string> write_flume_vtp(const std::string& dir, const CaseSettings& 
                                     const VtkOptions& options = {});
 // A .pvd collection of the series, two parts per time step.
 std::string pvd(const std::vector<std::pair<double, std::vector<std::string>>>& steps);
+
+// What a finished job's results folder is written from: its stored logs, its summary, the case.
+struct ResultsInput {
+  std::string dir;                       // the results folder (exists)
+  const RecordLog* loads = nullptr;      // loads.log, every member's samples
+  const RecordLog* snapshots = nullptr;  // snapshots.log
+  std::vector<v1::MemberInfo> members;   // the dam's members (members.csv)
+  int ensemble_members = 1;
+  const v1::Summary* summary = nullptr;
+  std::optional<std::string> case_text;  // the stored case: case.json with its provenance
+  const CaseSettings* settings = nullptr;
+};
+
+// Writes the results folder: loads.csv, members.csv, loads_band.csv (an ensemble),
+// summary.json, case.json, vtk/ (flume.vtp and the series) and snapshots.pvd. Returns the names
+// written, relative to the folder; on the first error, that error (the files written before it
+// stay, each whole: every file is written atomically).
+Result<std::vector<std::string>> write_results(const ResultsInput& in);
 
 }  // namespace sabodem::server

@@ -21,6 +21,7 @@
 
 #include "engine/scene/case_builder.h"
 #include "server/case_mapping.h"
+#include "server/ensemble_summary.h"
 #include "server/field_ranges.h"
 #include "server/json_log_formatter.h"
 #include "server/metrics_endpoint.h"
@@ -581,6 +582,68 @@ TEST(WallTimeModel, ThePapersCaseAtItsMeasuredTimesThenCorrectedByJobs) {
   m.observe(empty, 5.0);
   m.observe(e, std::nan(""));
   EXPECT_NEAR(m.estimate(e).seconds, prior, 1e-9 * prior);
+}
+
+TEST(EnsembleSummary, MeanOverTheMembersThatHaveAFigureAndTheReasonWhenNoneHas) {
+  server::RunFacts run;
+  run.design.sediment_load_n = 34.0;
+  run.measured = MeasuredLoad::kLoadCell;
+  run.dt_s = 2e-5;
+  run.inner_steps = 3;
+  run.wall_s = 12.0;
+  auto member = [](double front, double plateau, bool complete, std::int64_t trapped) {
+    server::MemberResult r;
+    r.summary.front_arrived = true;
+    r.summary.front_arrival_s = front;
+    r.summary.has_load_after_front = true;
+    r.summary.load_after_front_n = 20.0;
+    r.summary.plateau_complete = complete;
+    r.summary.plateau_load_n = plateau;
+    r.summary.plateau_load_cell_n = plateau;
+    r.summary.run_end_s = complete ? 8.0 : front + 2.0;
+    r.trapped = trapped;
+    r.steps = 1000;
+    return r;
+  };
+  // two members reach the plateau, the third ends before it
+  const v1::Summary s = server::ensemble_summary(
+      {member(1.0, 40.0, true, 10), member(1.2, 50.0, true, 13), member(1.4, 0.0, false, 30)}, run);
+  EXPECT_EQ(s.ensemble_members(), 3);
+  EXPECT_EQ(s.steps(), 3000);                    // the job's work
+  EXPECT_NEAR(s.front_arrival_s(), 1.2, 1e-12);  // every member has it
+  EXPECT_NEAR(s.ensemble_sd().front_arrival_s(), 0.2, 1e-12);
+  ASSERT_TRUE(s.has_plateau_load_n());
+  EXPECT_NEAR(s.plateau_load_n(), 45.0, 1e-12);  // the two that have it
+  EXPECT_NEAR(s.ensemble_sd().plateau_load_n(), std::sqrt(50.0), 1e-12);
+  EXPECT_NEAR(s.plateau_by_method_n().load_cell(), 45.0, 1e-12);
+  EXPECT_NEAR(s.design_ratio(), 45.0 / 34.0, 1e-12);
+  EXPECT_EQ(s.trapped_boulders(), 18);  // (10 + 13 + 30) / 3, rounded
+  EXPECT_EQ(s.absent_size(), 0) << "the plateau has a value: no reason is carried";
+  EXPECT_DOUBLE_EQ(s.dt_s(), 2e-5);
+  EXPECT_EQ(s.inner_steps(), 3);
+  EXPECT_DOUBLE_EQ(s.wall_s(), 12.0);
+  EXPECT_FALSE(s.sabodem_version().empty());
+
+  // no member reaches the plateau: absent, with the reason said once
+  const v1::Summary none =
+      server::ensemble_summary({member(1.0, 0, false, 1), member(1.1, 0, false, 2)}, run);
+  EXPECT_FALSE(none.has_plateau_load_n());
+  EXPECT_FALSE(none.has_design_ratio());
+  EXPECT_FALSE(none.ensemble_sd().has_plateau_load_n());
+  int plateau_reasons = 0;
+  for (const v1::AbsentFigure& a : none.absent())
+    if (a.figure() == "plateau_load_n") {
+      ++plateau_reasons;
+      EXPECT_NE(a.reason().find("before the plateau window"), std::string::npos) << a.reason();
+    }
+  EXPECT_EQ(plateau_reasons, 1);
+
+  // one member: its own figures, no band
+  const v1::Summary one = server::ensemble_summary({member(1.0, 40.0, true, 10)}, run);
+  EXPECT_FALSE(one.has_ensemble_sd());
+  EXPECT_EQ(one.ensemble_members(), 1);
+  EXPECT_NEAR(one.plateau_load_n(), 40.0, 1e-12);
+  EXPECT_EQ(one.measured_by(), "load_cell");
 }
 
 }  // namespace

@@ -174,10 +174,10 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
         "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
         "(Eq. 20) %.1f | residual %.1f, momentum change %.1f\n",
         m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
-        s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s,
-        s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n,
-        s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured,
-        b.bed, b.walls, b.back, b.dam, residual, b.inertia);
+        s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s, s.plateau_load_n,
+        s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n, s.plateau_load_cell_n, r.steps,
+        r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured, b.bed, b.walls, b.back, b.dam,
+        residual, b.inertia);
     EXPECT_TRUE(s.front_arrived) << "member " << m;
     EXPECT_TRUE(s.plateau_complete) << "member " << m << ": output.end_time_s < front + 5 s";
     // the balance closes: what pushes minus what holds is the momentum change (the fed supply's

@@ -257,12 +257,20 @@ std::string case_json_with_provenance(const std::string& text) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+// The paper's case, the defaults every derived value is measured against (made once).
+const CaseSettings& paper_defaults() {
+  static const CaseSettings paper = paper_flume_case();
+  return paper;
+}
+}  // namespace
+
 std::vector<std::string> case_notes(const v1::Case& c, const CaseSettings& s) {
   std::vector<std::string> notes;
   char buf[256];
   const v1::Figures& fg = c.figures();
   if (!(fg.has_load_after_front_s() && fg.has_plateau_from_s() && fg.has_plateau_to_s()) &&
-      std::abs(s.boulders.diameter_max_m - paper_flume_case().boulders.diameter_max_m) > 1e-12) {
+      std::abs(s.boulders.diameter_max_m - paper_defaults().boulders.diameter_max_m) > 1e-12) {
     std::snprintf(buf, sizeof(buf),
                   "figures: load at front + %.3g s, plateau over front + %.3g to %.3g s (the "
                   "paper's 1, 3, 5 s scaled by sqrt(boulders.diameter_max_m / 0.04 m))",
@@ -321,7 +329,7 @@ Result<v1::Case> case_from_spec(const v1::CaseSpec& spec) {
 }
 
 CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) {
-  CaseSettings s = paper_flume_case();
+  CaseSettings s = paper_defaults();
   if (c.has_name()) s.name = c.name();
   if (c.has_seed()) s.seed = c.seed();
   TAKE(c, gravity_mps2, s.gravity_mps2);
@@ -369,7 +377,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
     // A flume of other dimensions with the dam's left to the defaults: place and size the dam as
     // the paper's sits in its flume (face 0.15 m before the end, 15 mm from each wall), not at
     // the paper's coordinates, which may lie outside a shorter flume or leave a wide one open.
-    const CaseSettings paper = paper_flume_case();
+    const CaseSettings& paper = paper_defaults();
     if (!d.has_upstream_face_x_m() && f.has_length_m())
       o.upstream_face_x_m = s.flume.length_m - (paper.flume.length_m - paper.dam.upstream_face_x_m);
     if (!d.has_width_m() && f.has_width_m())
@@ -447,7 +455,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   // boulder): the same physical moment of the flow at any scale (case.proto Figures).
   const double froude =
       std::isfinite(s.boulders.diameter_max_m) && s.boulders.diameter_max_m > 0.0
-          ? std::sqrt(s.boulders.diameter_max_m / paper_flume_case().boulders.diameter_max_m)
+          ? std::sqrt(s.boulders.diameter_max_m / paper_defaults().boulders.diameter_max_m)
           : 1.0;
   SummaryWindows& fw = s.figures;
   fw.load_after_front_s *= froude;

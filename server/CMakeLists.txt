@@ -35,6 +35,9 @@ add_library(sabodem_server_lib
   bearer_token.cc
   wall_time_model.cc
   ensemble_summary.cc
+  sweep_points.cc
+  sweep_manager.cc
+  load_follower.cc
   ${SABODEM_DASHBOARD_CC}
   json_log_formatter.cc
   proto_json.cc

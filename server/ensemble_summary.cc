@@ -48,6 +48,14 @@ v1::Summary member_summary(const MemberResult& r, const RunFacts& run) {
   out.set_fluid_force_n(design.fluid_force_n);
   out.set_trapped_boulders(r.trapped);
   out.set_passed_boulders(r.passed);
+  if (r.trapped + r.passed > 0) {
+    out.set_trapped_fraction(static_cast<double>(r.trapped) /
+                             static_cast<double>(r.trapped + r.passed));
+  } else {
+    v1::AbsentFigure* a = out.add_absent();
+    a->set_figure("trapped_fraction");
+    a->set_reason("no boulder reached the dam");
+  }
   out.set_measured_by(run.measured == MeasuredLoad::kLoadCell ? "load_cell"
                       : run.measured == MeasuredLoad::kTotal  ? "eq23"
                                                               : "eq20");

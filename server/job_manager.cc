@@ -7,9 +7,6 @@
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -21,6 +18,7 @@
 #include "server/case_mapping.h"
 #include "server/ensemble_summary.h"
 #include "server/job_checkpoint.h"
+#include "server/proto_json.h"
 #include "server/result_files.h"
 
 namespace sabodem::server {
@@ -590,23 +588,9 @@ Plan JobManager::plan(const v1::Case& c) const {
   return p;
 }
 
-namespace {
-
-std::string fingerprint(const v1::Case& c) {
-  std::string out;
-  google::protobuf::io::StringOutputStream raw(&out);
-  google::protobuf::io::CodedOutputStream coded(&raw);
-  coded.SetSerializationDeterministic(true);
-  c.SerializeToCodedStream(&coded);
-  coded.Trim();
-  return out;
-}
-
-}  // namespace
-
 Result<JobManager::Submitted> JobManager::submit(const std::string& request_id, const v1::Case& c,
                                                  std::vector<Violation>* violations) {
-  const std::string print = fingerprint(c);
+  const std::string print = deterministic_bytes(c);
   // AIP-155: the same request id is the same request only with the same case
   auto same_request = [&]() -> std::optional<Result<Submitted>> {
     if (request_id.empty()) return std::nullopt;
@@ -714,6 +698,11 @@ JobManager::Stats JobManager::stats() {
     if (e->job.state() == v1::RUNNING) s.steps_per_s += e->job.progress().steps_per_s();
   }
   return s;
+}
+
+std::size_t JobManager::queued() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queue_.size();
 }
 
 Result<v1::Job> JobManager::resume(const std::string& id) {
@@ -1097,6 +1086,7 @@ void JobManager::run(const std::shared_ptr<JobEntry>& e) {
   in.members.assign(e->job.members().begin(), e->job.members().end());
   in.ensemble_members = members;
   in.summary = &summary;
+  for (const MemberResult& r : done) in.member_summaries.push_back(member_summary(r, facts));
   if (auto text = store_.read_case(e->job.id())) in.case_text = *text;
   in.settings = &e->settings;
   auto files = write_results(in);

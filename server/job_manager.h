@@ -139,6 +139,7 @@ class JobManager {
     double steps_per_s = 0;
   };
   Stats stats();
+  std::size_t queued();  // jobs waiting for a worker
 
  private:
   void worker();

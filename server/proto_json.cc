@@ -1,6 +1,8 @@
 #include "server/proto_json.h"
 
 #include <google/protobuf/descriptor.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <google/protobuf/util/json_util.h>
 
 #include <charconv>
@@ -74,6 +76,17 @@ std::string proto_to_json(const google::protobuf::Message& m, ProtoJsonOptions o
   if (j.is_discarded()) return text;  // cannot happen for the printer's own output
   numbers(j, m.GetDescriptor());
   return o.pretty ? j.dump(2) : j.dump();
+}
+
+std::string deterministic_bytes(const google::protobuf::Message& m) {
+  std::string out;
+  {
+    google::protobuf::io::StringOutputStream raw(&out);
+    google::protobuf::io::CodedOutputStream coded(&raw);
+    coded.SetSerializationDeterministic(true);
+    m.SerializeToCodedStream(&coded);
+  }
+  return out;
 }
 
 }  // namespace sabodem::server

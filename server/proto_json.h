@@ -17,4 +17,8 @@ struct ProtoJsonOptions {
 
 std::string proto_to_json(const google::protobuf::Message& m, ProtoJsonOptions o = {});
 
+// The message's deterministic binary form (map entries sorted): equal messages, equal bytes, so
+// that a resubmitted request can be compared with the first one.
+std::string deterministic_bytes(const google::protobuf::Message& m);
+
 }  // namespace sabodem::server

@@ -97,6 +97,26 @@ std::string band_csv(const std::vector<v1::LoadSample>& samples, int members) {
   return out;
 }
 
+const char* const kEnsembleCsvHeader =
+    "member,front_arrival_s,load_after_front_n,peak_load_n,peak_time_s,plateau_load_n,"
+    "design_load_n,design_ratio,trapped_boulders,passed_boulders,trapped_fraction";
+
+std::string ensemble_csv(const std::vector<v1::Summary>& members) {
+  std::string out = std::string(kEnsembleCsvHeader) + '\n';
+  // an absent figure is an empty cell (a spreadsheet's blank), never 0
+  auto opt = [](bool has, double v) { return has ? g(v) : std::string(); };
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const v1::Summary& m = members[i];
+    out += std::to_string(i) + ',' + opt(m.has_front_arrival_s(), m.front_arrival_s()) + ',' +
+           opt(m.has_load_after_front_n(), m.load_after_front_n()) + ',' + g(m.peak_load_n()) +
+           ',' + g(m.peak_time_s()) + ',' + opt(m.has_plateau_load_n(), m.plateau_load_n()) + ',' +
+           g(m.design_load_n()) + ',' + opt(m.has_design_ratio(), m.design_ratio()) + ',' +
+           std::to_string(m.trapped_boulders()) + ',' + std::to_string(m.passed_boulders()) + ',' +
+           opt(m.has_trapped_fraction(), m.trapped_fraction()) + '\n';
+  }
+  return out;
+}
+
 std::string summary_json(const v1::Summary& s) {
   // every figure present, counts as numbers
   const std::string out = proto_to_json(s, {.pretty = true, .always_print_primitive = true});
@@ -310,6 +330,8 @@ Result<std::vector<std::string>> write_results(const ResultsInput& in) {
     if (Status s = put("loads_band.csv", band_csv(samples, in.ensemble_members)); !s)
       return s.error();
   if (Status s = put("summary.json", summary_json(*in.summary)); !s) return s.error();
+  if (!in.member_summaries.empty())
+    if (Status s = put("ensemble.csv", ensemble_csv(in.member_summaries)); !s) return s.error();
   if (in.case_text)
     if (Status s = put("case.json", case_json_with_provenance(*in.case_text)); !s) return s.error();
   // VTK series from the stored snapshots

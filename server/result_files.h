@@ -22,6 +22,10 @@ std::string members_csv(const std::vector<v1::LoadSample>& samples,
                         const std::vector<v1::MemberInfo>& members);
 // Mean and standard deviation over ensemble members, sample by sample (same sample times).
 std::string band_csv(const std::vector<v1::LoadSample>& samples, int members);
+// One row per ensemble member (one for a single run): its figures, absent ones as empty cells;
+// trapped_fraction = trapped / (trapped + passed), of the boulders that reached the dam.
+extern const char* const kEnsembleCsvHeader;
+std::string ensemble_csv(const std::vector<v1::Summary>& members);
 // summary.json: the Summary as proto3 JSON (proto field names, every field), without wall_s.
 std::string summary_json(const v1::Summary& s);
 
@@ -55,14 +59,15 @@ struct ResultsInput {
   std::vector<v1::MemberInfo> members;   // the dam's members (members.csv)
   int ensemble_members = 1;
   const v1::Summary* summary = nullptr;
-  std::optional<std::string> case_text;  // the stored case: case.json with its provenance
+  std::vector<v1::Summary> member_summaries;  // ensemble.csv (none: not written)
+  std::optional<std::string> case_text;       // the stored case: case.json with its provenance
   const CaseSettings* settings = nullptr;
 };
 
 // Writes the results folder: loads.csv, members.csv, loads_band.csv (an ensemble),
-// summary.json, case.json, vtk/ (flume.vtp and the series) and snapshots.pvd. Returns the names
-// written, relative to the folder; on the first error, that error (the files written before it
-// stay, each whole: every file is written atomically).
+// summary.json, ensemble.csv, case.json, vtk/ (flume.vtp and the series) and snapshots.pvd. Returns
+// the names written, relative to the folder; on the first error, that error (the files written
+// before it stay, each whole: every file is written atomically).
 Result<std::vector<std::string>> write_results(const ResultsInput& in);
 
 }  // namespace sabodem::server

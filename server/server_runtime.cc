@@ -95,9 +95,11 @@ Status ServerRuntime::start(const ServerConfig& c) {
   store_ = std::make_unique<JobStore>(c.data_dir);
   jobs_ = std::make_unique<JobManager>(*store_, c.limits, c.workers);
   if (Status s = jobs_->start(); !s) return s;
+  sweeps_ = std::make_unique<SweepManager>(*jobs_, *store_);
+  if (Status s = sweeps_->start(); !s) return s;
   so.max_streams = c.max_streams;
   so.max_streams_per_client = c.max_streams_per_client;
-  service_ = std::make_unique<SimulationService>(*jobs_, so);
+  service_ = std::make_unique<SimulationService>(*jobs_, *sweeps_, so);
 
   // Health stays open (probes carry no token). Reflection is not served: gRPC's reflection
   // service cannot sit behind the token (it registers itself when linked, outside the service's
@@ -177,6 +179,7 @@ void ServerRuntime::shutdown() {
   if (server_) server_->GetHealthCheckService()->SetServingStatus(false);
   // The running jobs first: each stops at its next step and is checkpointed there, so that what
   // a stop costs is one step, not the calls' grace period of simulation thrown away.
+  if (sweeps_) sweeps_->stop();  // feeds no more points into a stopping queue
   if (jobs_) jobs_->stop();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   if (metrics_) metrics_->stop();

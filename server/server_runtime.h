@@ -49,6 +49,7 @@ class ServerRuntime {
  private:
   std::unique_ptr<JobStore> store_;
   std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<SweepManager> sweeps_;
   std::unique_ptr<SimulationService> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<MetricsEndpoint> metrics_;

@@ -7,10 +7,12 @@
 
 #include <chrono>
 #include <fstream>
+#include <optional>
 
 #include "engine/scene/case_builder.h"
 #include "server/bearer_token.h"
 #include "server/case_mapping.h"
+#include "server/load_follower.h"
 #include "server/record_log.h"
 
 namespace sabodem::server {
@@ -92,8 +94,8 @@ grpc::Status SimulationService::take_stream(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
-SimulationService::SimulationService(JobManager& jobs, ServiceOptions options)
-    : jobs_(jobs), options_(std::move(options)) {}
+SimulationService::SimulationService(JobManager& jobs, SweepManager& sweeps, ServiceOptions options)
+    : jobs_(jobs), sweeps_(sweeps), options_(std::move(options)) {}
 
 grpc::Status SimulationService::authorize(grpc::ServerContext* ctx) const {
   if (options_.bearer_token.empty()) return grpc::Status::OK;
@@ -307,29 +309,18 @@ grpc::Status SimulationService::StreamLoads(grpc::ServerContext* ctx,
             "max_batch: must be in [0, " + std::to_string(options_.max_load_batch) + "]"};
   const std::size_t batch =
       req->max_batch() == 0 ? 200 : static_cast<std::size_t>(req->max_batch());
-  std::size_t next = static_cast<std::size_t>(req->from_seq());
-  // The writer's log while the job runs, else a view of its own (a finished job holds no fd).
-  auto opened = e->files->loads();
-  if (!opened) return to_grpc_status(opened.error());
-  std::shared_ptr<RecordLog> held = *opened;
+  auto follower = LoadFollower::open(e, static_cast<std::size_t>(req->from_seq()));
+  if (!follower) return to_grpc_status(follower.error());
   // Memory per stream is one batch: samples are read from the store as the reader takes them.
   for (;;) {
     if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
     const bool final = e->finished();  // read before the log: nothing lands after a final state
-    // a view opened while the job was queued sees nothing the writer adds: follow the writer
-    if (auto w = e->files->loads_writer(); w && w != held) held = w;
-    RecordLog& log = *held;
-    auto recs = log.read(next, batch);
-    if (!recs) return to_grpc_status(recs.error());
-    if (!recs->empty()) {
+    auto got = follower->next(batch, req->with_members());
+    if (!got) return {grpc::StatusCode::DATA_LOSS, got.error().message};
+    if (!got->empty()) {
       v1::LoadBatch out;
-      for (const std::string& r : *recs) {
-        v1::LoadSample* s = out.add_samples();
-        if (!s->ParseFromString(r)) return {grpc::StatusCode::DATA_LOSS, "corrupt load record"};
-        if (!req->with_members()) s->clear_members();
-      }
-      next += recs->size();
-      const bool done = final && next >= log.size();
+      for (v1::LoadSample& x : *got) *out.add_samples() = std::move(x);
+      const bool done = final && follower->at_end();
       out.set_end_of_stream(done);
       out.set_state(e->snapshot().state());
       if (!writer->Write(out)) return grpc::Status::OK;
@@ -472,6 +463,105 @@ grpc::Status SimulationService::DownloadResult(grpc::ServerContext* ctx,
     } while (off < size);
   }
   return grpc::Status::OK;
+}
+
+// ---- sweeps ----
+
+template <class Act>
+grpc::Status SimulationService::on_sweep(grpc::ServerContext* ctx, const std::string& id, Act&& act,
+                                         v1::Sweep* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  if (!valid_id(id) || !SweepManager::is_sweep_id(id))
+    return {grpc::StatusCode::INVALID_ARGUMENT, "id: not a sweep id: '" + id.substr(0, 64) + "'"};
+  auto r = act();
+  if (!r) return to_grpc_status(r.error());
+  *resp = std::move(*r);
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::SubmitSweep(grpc::ServerContext* ctx,
+                                            const v1::SubmitSweepRequest* req, v1::Sweep* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  if (req->request_id().size() > 160)
+    return {grpc::StatusCode::INVALID_ARGUMENT, "request_id: at most 160 characters"};
+  std::vector<Violation> violations;
+  auto r = sweeps_.submit(req->request_id(), req->sweep(), req->validate_only(), &violations);
+  if (!r) return violations.empty() ? to_grpc_status(r.error()) : invalid_argument(violations);
+  *resp = std::move(*r);
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::GetSweep(grpc::ServerContext* ctx, const v1::GetSweepRequest* req,
+                                         v1::Sweep* resp) {
+  return on_sweep(
+      ctx, req->id(), [&] { return sweeps_.get(req->id()); }, resp);
+}
+
+grpc::Status SimulationService::CancelSweep(grpc::ServerContext* ctx,
+                                            const v1::CancelSweepRequest* req, v1::Sweep* resp) {
+  return on_sweep(
+      ctx, req->id(), [&] { return sweeps_.cancel(req->id()); }, resp);
+}
+
+grpc::Status SimulationService::ListSweeps(grpc::ServerContext* ctx, const v1::ListSweepsRequest*,
+                                           v1::ListSweepsResponse* resp) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  for (v1::Sweep& s : sweeps_.list()) *resp->add_sweeps() = std::move(s);
+  return grpc::Status::OK;
+}
+
+grpc::Status SimulationService::WatchSweep(grpc::ServerContext* ctx,
+                                           const v1::WatchSweepRequest* req,
+                                           grpc::ServerWriter<v1::SweepEvent>* writer) {
+  if (auto st = authorize(ctx); !st.ok()) return st;
+  std::unique_ptr<StreamSlot> slot;
+  if (auto st = take_stream(ctx, &slot); !st.ok()) return st;
+  if (!valid_id(req->id()) || !SweepManager::is_sweep_id(req->id()))
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "id: not a sweep id: '" + req->id().substr(0, 64) + "'"};
+  for (std::int64_t f : req->from_seq())
+    if (f < 0) return {grpc::StatusCode::INVALID_ARGUMENT, "from_seq: must be >= 0"};
+  std::vector<std::optional<LoadFollower>> followers;
+  std::string sent;  // the last sweep record sent
+  constexpr std::size_t kBatch = 500;
+  for (;;) {
+    if (ctx->IsCancelled() || shutting_down_) return grpc::Status::OK;
+    auto sweep = sweeps_.get(req->id());
+    if (!sweep) return to_grpc_status(sweep.error());
+    const bool final = JobEntry::is_final(sweep->state());  // before the logs, as StreamLoads
+    v1::SweepEvent ev;
+    if (std::string now = sweep->SerializeAsString(); now != sent) {
+      *ev.mutable_sweep() = *sweep;
+      sent = std::move(now);
+    }
+    bool more = false;  // samples left in some log after this round's batch
+    if (req->with_loads()) {
+      followers.resize(static_cast<std::size_t>(sweep->points_size()));
+      for (const v1::SweepPoint& p : sweep->points()) {
+        const std::size_t k = static_cast<std::size_t>(p.index());
+        if (p.job_id().empty() || k >= followers.size()) continue;
+        if (!followers[k]) {
+          auto e = jobs_.find(p.job_id());
+          if (!e) continue;  // deleted: its loads are gone
+          const std::int64_t from = p.index() < req->from_seq_size() ? req->from_seq(p.index()) : 0;
+          auto f = LoadFollower::open(e, static_cast<std::size_t>(from));
+          if (!f) return {grpc::StatusCode::DATA_LOSS, f.error().message};
+          followers[k].emplace(std::move(*f));
+        }
+        auto got = followers[k]->next(kBatch, false);
+        if (!got) return {grpc::StatusCode::DATA_LOSS, got.error().message};
+        if (!followers[k]->at_end()) more = true;
+        if (got->empty()) continue;
+        v1::PointLoads* pl = ev.add_loads();
+        pl->set_point(p.index());
+        *pl->mutable_labels() = p.labels();
+        for (v1::LoadSample& x : *got) *pl->add_samples() = std::move(x);
+      }
+    }
+    if ((ev.has_sweep() || ev.loads_size() > 0) && !writer->Write(ev)) return grpc::Status::OK;
+    if (final && !more) return grpc::Status::OK;
+    if (!more) sweeps_.wait_for_change(kPoll);
+  }
 }
 
 }  // namespace sabodem::server

@@ -12,6 +12,7 @@
 
 #include "sabodem/v1/service.grpc.pb.h"
 #include "server/job_manager.h"
+#include "server/sweep_manager.h"
 
 namespace sabodem::server {
 
@@ -28,7 +29,7 @@ struct ServiceOptions {
 
 class SimulationService final : public v1::Simulation::Service {
  public:
-  SimulationService(JobManager& jobs, ServiceOptions options);
+  SimulationService(JobManager& jobs, SweepManager& sweeps, ServiceOptions options);
   // Ends every open stream (server shutdown).
   void shutdown() { shutting_down_ = true; }
   int open_streams();  // the metrics endpoint's gauge
@@ -53,6 +54,15 @@ class SimulationService final : public v1::Simulation::Service {
                                grpc::ServerWriter<v1::SnapshotChunk>*) override;
   grpc::Status DownloadResult(grpc::ServerContext*, const v1::DownloadResultRequest*,
                               grpc::ServerWriter<v1::FileChunk>*) override;
+  grpc::Status SubmitSweep(grpc::ServerContext*, const v1::SubmitSweepRequest*,
+                           v1::Sweep*) override;
+  grpc::Status GetSweep(grpc::ServerContext*, const v1::GetSweepRequest*, v1::Sweep*) override;
+  grpc::Status ListSweeps(grpc::ServerContext*, const v1::ListSweepsRequest*,
+                          v1::ListSweepsResponse*) override;
+  grpc::Status CancelSweep(grpc::ServerContext*, const v1::CancelSweepRequest*,
+                           v1::Sweep*) override;
+  grpc::Status WatchSweep(grpc::ServerContext*, const v1::WatchSweepRequest*,
+                          grpc::ServerWriter<v1::SweepEvent>*) override;
 
  private:
   grpc::Status authorize(grpc::ServerContext* ctx) const;
@@ -69,7 +79,13 @@ class SimulationService final : public v1::Simulation::Service {
   int streams_ = 0;
   std::map<std::string, int> streams_by_client_;
 
+  // A call on one sweep: authorised, the id well formed, then `act` answered into *resp.
+  template <class Act>
+  grpc::Status on_sweep(grpc::ServerContext* ctx, const std::string& id, Act&& act,
+                        v1::Sweep* resp);
+
   JobManager& jobs_;
+  SweepManager& sweeps_;
   ServiceOptions options_;
   std::atomic<bool> shutting_down_{false};
 };

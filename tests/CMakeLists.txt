@@ -55,7 +55,7 @@ target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})
 
 if(SABODEM_BUILD_SERVER)
   sabodem_test(server_unit unit
-    SOURCES unit/server_unit_test.cc
+    SOURCES unit/server_unit_test.cc unit/sweep_unit_test.cc
     LIBS sabodem_server_lib)
   target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   sabodem_test(client_unit unit SOURCES unit/client_unit_test.cc LIBS sabodem_client_lib)
@@ -69,6 +69,7 @@ if(SABODEM_BUILD_SERVER)
   sabodem_server_test(service_tests service service/service_test.cc)
   sabodem_server_test(reliability_tests service service/reliability_test.cc)
   sabodem_server_test(resume_tests service service/resume_test.cc)
+  sabodem_server_test(sweep_tests service service/sweep_test.cc)
   target_link_libraries(resume_tests PRIVATE sabodem_server_lib)  # crc32, to forge a header
   sabodem_server_test(metrics_tests service service/metrics_test.cc)
   target_link_libraries(metrics_tests PRIVATE PkgConfig::HTTPLIB)  # nlohmann: header-only

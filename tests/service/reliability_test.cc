@@ -8,27 +8,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "google/rpc/error_details.pb.h"
-#include "google/rpc/status.pb.h"
 #include "tests/support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The BadRequest detail of a status: field -> description.
-std::map<std::string, std::string> field_violations(const grpc::Status& st) {
-  std::map<std::string, std::string> out;
-  google::rpc::Status rich;
-  if (!rich.ParseFromString(st.error_details())) return out;
-  for (const auto& any : rich.details()) {
-    google::rpc::BadRequest br;
-    if (any.UnpackTo(&br))
-      for (const auto& v : br.field_violations()) out[v.field()] = v.description();
-  }
-  return out;
-}
 
 // The shipped small case with one field replaced (a JSON fragment merged at the top level).
 std::string with(const std::string& section, const std::string& body) {

@@ -15,12 +15,27 @@
 #include <thread>
 #include <vector>
 
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 #include "sabodem/v1/service.grpc.pb.h"
 #include "tests/support/server_process.h"
 
 namespace sabodem::testing {
 
 using v1::Simulation;
+
+// The BadRequest detail of a status: field -> description.
+inline std::map<std::string, std::string> field_violations(const grpc::Status& st) {
+  std::map<std::string, std::string> out;
+  google::rpc::Status rich;
+  if (!rich.ParseFromString(st.error_details())) return out;
+  for (const auto& any : rich.details()) {
+    google::rpc::BadRequest br;
+    if (any.UnpackTo(&br))
+      for (const auto& v : br.field_violations()) out[v.field()] = v.description();
+  }
+  return out;
+}
 
 inline std::string server_binary() {
   return SABODEM_SERVER_BINARY;

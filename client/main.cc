@@ -2,6 +2,7 @@
 //   sabodem run CASE [--out DIR]        submit, watch live, fetch the results folder
 //   sabodem submit CASE                 print the job id
 //   sabodem watch JOB                   live progress and load chart until the job ends
+//   sabodem sweep CASE --vary FIELD=FIRST:LAST:STEP ... [--out DIR]   a design sweep
 //   sabodem status JOB | list | cancel JOB | delete JOB | fetch JOB [--out DIR] | validate CASE
 // --server HOST:PORT (or SABODEM_SERVER) picks a server; without one, `run`, `validate` and the
 // rest use an in-process server on the local data directory (SABODEM_DATA_DIR).
@@ -21,12 +22,14 @@
 #include <sstream>
 #include <thread>
 
+#include "client/cli_support.h"
 #include "client/connection.h"
 #include "client/exit_codes.h"
 #include "client/force_unit.h"
 #include "client/help_topics.h"
 #include "client/live_view.h"
 #include "client/load_plot.h"
+#include "client/sweep_command.h"
 #include "client/view_script.h"
 #include "engine/core/version.h"
 #include "server/case_schema.h"
@@ -38,12 +41,6 @@ using namespace sabodem::cli;
 
 namespace {
 
-bool is_final(v1::JobState s) {
-  return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED || s == v1::INTERRUPTED ||
-         s == v1::DAMAGED;
-}
-
-std::atomic<bool> g_interrupted{false};
 void on_sigint(int) {
   g_interrupted = true;
 }
@@ -53,51 +50,6 @@ struct Globals {
   std::string output = "text";  // text | json
   bool plain = false;           // force plain progress lines
 };
-
-// counts as JSON numbers (server/proto_json.h)
-std::string json_of(const google::protobuf::Message& m, bool pretty = true) {
-  return server::proto_to_json(m, {.pretty = pretty});
-}
-
-int fail(int code, const std::string& msg) {
-  std::cerr << "sabodem: " << msg << "\n";
-  return code;
-}
-
-bool read_text(const std::string& path, std::string* out, std::string* err) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *err = "cannot read " + path;
-    return false;
-  }
-  std::ostringstream os;
-  os << in.rdbuf();
-  *out = os.str();
-  return true;
-}
-
-int state_exit(v1::JobState s) {
-  switch (s) {
-    case v1::SUCCEEDED:
-      return kOk;
-    case v1::FAILED:
-      return kJobFailed;
-    case v1::CANCELLED:
-      return kJobCancelled;
-    case v1::INTERRUPTED:
-      return kJobInterrupted;
-    default:
-      return kError;
-  }
-}
-
-std::string random_request_id() {
-  std::random_device rd;
-  std::mt19937_64 g(rd());
-  std::ostringstream os;
-  os << "cli-" << std::hex << g() << g();
-  return os.str();
-}
 
 void print_violations(const v1::ValidateCaseResponse& r) {
   for (const v1::FieldViolation& v : r.violations())
@@ -390,36 +342,8 @@ int fetch(Connection& c, const Globals& g, const std::string& id, const std::str
                 "job " + id + " is " + v1::JobState_Name(job.state()) +
                     (job.error().empty() ? "" : ": " + job.error()) + "; there are no results");
   const std::string dir = out_dir.empty() ? "results/" + id : out_dir;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) return fail(kError, "cannot create " + dir + ": " + ec.message());
-  v1::DownloadResultRequest req;
-  req.set_id(id);
-  auto ctx = c.context();
-  auto reader = c.stub().DownloadResult(ctx.get(), req);
-  v1::FileChunk chunk;
-  std::ofstream out;
-  std::string current;
   std::size_t files = 0;
-  while (reader->Read(&chunk)) {
-    if (chunk.file() != current) {
-      // never write outside the results folder, whatever the server says
-      const fs::path rel(chunk.file());
-      if (rel.is_absolute() || rel.lexically_normal().string().rfind("..", 0) == 0)
-        return fail(kError, "refusing result path " + chunk.file());
-      current = chunk.file();
-      const fs::path p = fs::path(dir) / rel;
-      fs::create_directories(p.parent_path(), ec);
-      out.close();
-      out.open(p, std::ios::binary | std::ios::trunc);
-      if (!out) return fail(kError, "cannot write " + p.string());
-      ++files;
-    }
-    out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-  }
-  out.close();
-  const grpc::Status st = reader->Finish();
-  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  if (int rc = download_results(c, id, dir, &files); rc != kOk) return rc;
   // the plot, drawn here from the CSVs just fetched
   PlotSpec spec;
   const std::string perr = plot_from_results(dir, job.name() + " (" + id + "): load history",
@@ -627,6 +551,23 @@ int main(int argc, char** argv) {
       "health", "is the server serving? (gRPC health service; exit 0 when SERVING: probes)");
   auto* validate_cmd = app.add_subcommand("validate", "check a case and estimate the run");
   validate_cmd->add_option("case", case_path, "case file")->required();
+  SweepArgs sw;
+  auto* sweep_cmd = app.add_subcommand(
+      "sweep", "a design sweep: the case with fields varied, every point run, watched, fetched");
+  sweep_cmd->add_option("case", sw.case_path, "base case file (with --vary)");
+  sweep_cmd
+      ->add_option("--vary", sw.vary,
+                   "FIELD=FIRST:LAST:STEP, FIELD=A..B, FIELD=A,B,C (repeat for a factorial)")
+      ->take_all();
+  sweep_cmd->add_flag("--zip", sw.zip,
+                      "pair the variations' i-th values instead of all combinations");
+  sweep_cmd->add_option("--file", sw.file, "a sweep file (cases/gap-sweep.json)");
+  sweep_cmd->add_option("--attach", sw.attach, "watch and fetch an existing sweep");
+  sweep_cmd->add_option("--out", sw.out_dir, "results folder (default results/<sweep>)");
+  sweep_cmd->add_option("--request-id", sw.request_id, "idempotency key");
+  sweep_cmd->add_flag("--dry-run", sw.dry_run, "validate every point and print the estimates");
+  sweep_cmd->add_option("--on-interrupt", sw.on_interrupt, "Ctrl-C: ask, cancel or detach")
+      ->check(CLI::IsMember({"ask", "cancel", "detach"}));
   std::string view_dir;
   auto* view_cmd = app.add_subcommand(
       "view", "write DIR/view.py: the results' VTK series set up in ParaView (glyphs, tubes)");
@@ -684,6 +625,11 @@ int main(int argc, char** argv) {
     return status == "SERVING" ? kOk : kNotServing;
   }
   if (*validate_cmd) return cmd_validate(conn, g, case_path);
+  if (*sweep_cmd) {
+    sw.output = g.output;
+    sw.plain = g.plain;
+    return cmd_sweep(conn, sw);
+  }
   if (*status_cmd) return cmd_status(conn, g, job_id);
   if (*list_cmd) return cmd_list(conn, g);
   if (*cancel_cmd) return cmd_cancel(conn, job_id);

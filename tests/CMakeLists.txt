@@ -58,7 +58,8 @@ if(SABODEM_BUILD_SERVER)
     SOURCES unit/server_unit_test.cc unit/sweep_unit_test.cc
     LIBS sabodem_server_lib)
   target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  sabodem_test(client_unit unit SOURCES unit/client_unit_test.cc LIBS sabodem_client_lib)
+  sabodem_test(client_unit unit SOURCES unit/client_unit_test.cc unit/sweep_client_unit_test.cc
+    LIBS sabodem_client_lib)
   # A test of the service against a real sabodem-server process (tests/support/service_fixture.h).
   function(sabodem_server_test name label source)
     sabodem_test(${name} ${label} SOURCES ${source} LIBS sabodem_proto gRPC::grpc++)

@@ -96,7 +96,8 @@ if(SABODEM_BUILD_SERVER)
   foreach(t local_and_remote_runs_give_identical_loads_csv every_exit_code
             watch_resumes_after_the_server_restarts results_open_in_paraview_and_the_plot_is_an_image
             live_view_in_a_terminal_and_plain_when_piped json_output_for_scripts
-            design_office_example_plots_a_gap_study tls_and_token_and_the_listening_rule
+            design_office_example_plots_a_gap_study sweep_runs_every_point_and_writes_sweep_csv
+            tls_and_token_and_the_listening_rule
             help_topics_completion_and_man_pages
             case_schema_accepts_every_shipped_case_and_refuses_broken_ones)
     add_test(NAME e2e.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py Cli.test_${t})

@@ -2,6 +2,7 @@
 agree byte for byte, every exit code is reached, watch survives a server restart, the results
 folder opens in the tools it is meant for (VTK read back with Debian's python3-vtk9, the plot a
 valid image), and the live view renders in a pseudo-terminal and stays plain when piped."""
+import csv
 import json
 import os
 import pty
@@ -196,6 +197,36 @@ class Cli(unittest.TestCase):
             self.assertNotIn("\x1b", err + out)
             self.assertIn("SUCCEEDED", err)
 
+    def test_sweep_runs_every_point_and_writes_sweep_csv(self):
+        out = os.path.join(self.tmp, "sweep")
+        small = lib.write_case(self.tmp, lib.small_case(0.25), "sweep-base.json")
+        with lib.Server() as srv:
+            rc, text, err = cli("sweep", small, "--vary", "dam.clear_gap_m=0.04:0.06:0.02",
+                                "--vary", "seed=1..2", "--dry-run", server=srv.address)
+            self.assertEqual(rc, 0, err)
+            self.assertIn("4 points", text)
+            # a value a field cannot take: the point and the field, exit 3 (invalid case)
+            rc, text, err = cli("sweep", small, "--vary", "dam.clear_gap_m=0.05,-0.01",
+                                server=srv.address)
+            self.assertEqual(rc, 3, err)
+            self.assertIn("points[1] (dam.clear_gap_m=-0.01): dam.clear_gap_m", err)
+            rc, text, err = cli("sweep", small, "--vary", "seed=1:2", server=srv.address)
+            self.assertEqual(rc, 2, err)
+            self.assertIn("--vary seed=1:2", err)
+            rc, text, err = cli("sweep", small, "--vary", "dam.clear_gap_m=0.04,0.06",
+                                "--vary", "seed=1..2", "--out", out, server=srv.address)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("4 of 4 points succeeded", text)
+        self.assertIn("point 3 (dam.clear_gap_m=0.06 seed=2) SUCCEEDED", err)  # piped: lines
+        with open(os.path.join(out, "sweep.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual([(r["dam.clear_gap_m"], r["seed"]) for r in rows],
+                         [("0.04", "1"), ("0.04", "2"), ("0.06", "1"), ("0.06", "2")])
+        for k, r in enumerate(rows):
+            self.assertEqual(r["state"], "SUCCEEDED")
+            self.assertTrue(os.path.exists(os.path.join(out, "points", f"p{k:02d}", "summary.json")))
+            self.assertGreater(float(r["peak_load_n"]), 0.0)
+
     def test_design_office_example_plots_a_gap_study(self):
         png = os.path.join(self.tmp, "gaps.png")
         with lib.Server() as srv:
@@ -205,8 +236,10 @@ class Cli(unittest.TestCase):
                                 "--png", png], capture_output=True, text=True, timeout=600,
                                env={**os.environ, "TMPDIR": self.tmp})
         self.assertEqual(p.returncode, 0, p.stderr)
-        self.assertIn("gap 50 mm: peak", p.stdout)
-        self.assertIn("gap 90 mm: peak", p.stdout)
+        # one sweep: every point through its labels, the gap's figures from the sweep's record
+        self.assertIn("sweep sweep-", p.stdout)
+        self.assertIn("gap 50 mm, seed 1: peak", p.stdout)
+        self.assertIn("gap 90 mm, seed 1: peak", p.stdout)
         # the example gives the gap alone: the server fits the columns and says how many
         self.assertIn("dam.columns_per_face = 4: as many as fit", p.stdout)   # 50 mm
         self.assertIn("dam.columns_per_face = 3: as many as fit", p.stdout)   # 90 mm
@@ -283,6 +316,10 @@ class Cli(unittest.TestCase):
         for path in shipped + [self.case]:
             with open(path) as f:
                 case = json.load(f)
+            if "vary" in case:  # a sweep file (cases/gap-sweep.json): every point validated
+                rc, out, err = cli("sweep", "--file", path, "--dry-run", data_dir=f"{self.tmp}/d")
+                self.assertEqual(rc, 0, path + ": " + err)
+                continue
             errors = [e.message for e in validator.iter_errors(case)]
             self.assertEqual(errors, [], path)
             self.assertEqual(cli("validate", path, data_dir=f"{self.tmp}/d")[0], 0, path)

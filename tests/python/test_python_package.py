@@ -188,6 +188,24 @@ class PythonPackage(unittest.TestCase):
         self.assertEqual(err.exception.existing_job, job.id)
         self.assertIn(job.id, [j.id for j in self.client.jobs()])
 
+    def test_a_sweep_streams_every_point_and_names_a_bad_one(self):
+        sc = self.sc
+        with self.assertRaises(sc.InvalidCase) as err:
+            self.client.submit_sweep(lib.small_case(0.2), {"dam.clear_gap_m": [0.05, -0.01]})
+        self.assertTrue(any(v.field.startswith("points[1] (dam.clear_gap_m=-0.01)")
+                            for v in err.exception.violations), err.exception.violations)
+        dry = self.client.submit_sweep(lib.small_case(0.2), {"seed": (1, 3, 1)}, validate_only=True)
+        self.assertEqual([p["labels"] for p in dry.points], [{"seed": "1"}, {"seed": "2"}, {"seed": "3"}])
+        sweep = self.client.submit_sweep(lib.small_case(0.2), {"seed": [1, 2]}, name="py sweep")
+        got = {}
+        for point, labels, sample in sweep.watch():
+            got.setdefault(point, []).append(sample.seq)
+            self.assertEqual(labels, {"seed": str(point + 1)})
+        self.assertEqual(sweep.state, sc.JobState.SUCCEEDED)
+        for p in sweep.wait().points:
+            self.assertEqual(got[p["index"]], list(range(sweep.job(p["index"]).progress["load_samples"])))
+            self.assertIn("peak_load_n", p["summary"])
+
     def test_cancel_a_long_job(self):
         sc = self.sc
         job = self.client.submit(lib.small_case(30.0))

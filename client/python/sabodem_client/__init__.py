@@ -22,14 +22,14 @@ except ImportError as e:  # imported from the source tree, where the stubs are n
         "with `python3 client/python/build_stubs.py --out DIR` and put DIR on sys.path") from e
 
 from .client import (LOAD_COLUMNS, Client, Job, JobState, LoadSample, MemberSample,  # noqa: E402
-                     Validation, to_dict)
+                     Sweep, Validation, to_dict)
 from .errors import (Busy, Conflict, InvalidCase, JobFailed, NotFound, SabodemError,  # noqa: E402
                      Unauthenticated, Unreachable, Violation, WaitTimeout)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Client", "Job", "JobState", "LoadSample", "MemberSample", "Validation", "Violation",
+    "Client", "Job", "JobState", "LoadSample", "MemberSample", "Sweep", "Validation", "Violation",
     "LOAD_COLUMNS", "to_dict",
     "SabodemError", "InvalidCase", "NotFound", "Busy", "Unauthenticated", "Unreachable",
     "Conflict", "JobFailed", "WaitTimeout",

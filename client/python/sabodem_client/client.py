@@ -321,6 +321,31 @@ class Client:
             if not token:
                 return out
 
+    def submit_sweep(self, base: CaseLike, vary: Dict[str, Any], *, zip: bool = False,
+                     name: str = "", request_id: Optional[str] = None,
+                     validate_only: bool = False) -> "Sweep":
+        """Submits a design sweep: the base case with each field of ``vary`` taking its values,
+        every combination (or, with ``zip``, the i-th values together). A field's values are a
+        list (``[0.04, 0.06]``, ``["HUNG", "FIXED_BASE"]``) or a range ``(first, last, step)``
+        as a tuple. Every point is validated first: :class:`InvalidCase` names the point and
+        the field. ``validate_only`` returns the points with their estimates and runs nothing."""
+        spec = pb.SweepSpec(name=name, base=_spec(base),
+                            combine=pb.ZIP if zip else pb.FACTORIAL)
+        for f, values in vary.items():
+            v = spec.vary.add(field=f)
+            if isinstance(values, tuple):
+                first, last, step = values
+                v.range.first, v.range.last, v.range.step = first, last, step
+            else:
+                v.values.extend(json.dumps(x) if not isinstance(x, str) else x for x in values)
+        rid = "" if validate_only else (request_id or f"py-{uuid.uuid4()}")
+        return Sweep(self, self._unary("SubmitSweep", pb.SubmitSweepRequest(
+            request_id=rid, sweep=spec, validate_only=validate_only)))
+
+    def sweep(self, sweep_id: str) -> "Sweep":
+        """The sweep with this id (:class:`NotFound` when there is none)."""
+        return Sweep(self, self._unary("GetSweep", pb.GetSweepRequest(id=sweep_id)))
+
     def server_info(self) -> Dict[str, Any]:
         """The server's version, git revision, executor, workers and limits (ServerInfo)."""
         return to_dict(self._unary("GetServerInfo", pb.GetServerInfoRequest()))
@@ -532,3 +557,93 @@ def _inside(root: str, name: str) -> str:
     if os.path.isabs(name) or not name or os.path.commonpath([root, path]) != root:
         raise SabodemError(f"the server sent a file name outside the results folder: {name!r}")
     return path
+
+
+class Sweep:
+    """A design sweep on the server: its points (each a job) with their variation's labels.
+    ``record`` is the raw ``sabodem.v1.Sweep`` last fetched."""
+
+    def __init__(self, client: Client, record):
+        self._client = client
+        self.record = record
+
+    @property
+    def id(self) -> str:
+        return self.record.id
+
+    @property
+    def state(self) -> JobState:
+        return JobState.from_pb(self.record.state)
+
+    @property
+    def points(self) -> List[Dict[str, Any]]:
+        """One dict per point: index, labels ({field: value}), job_id, state, summary, error."""
+        out = []
+        for p in self.record.points:
+            d = to_dict(p)
+            d["labels"] = {l.field: l.value for l in p.labels}
+            d["state"] = JobState.from_pb(p.state)
+            out.append(d)
+        return out
+
+    def refresh(self) -> "Sweep":
+        self.record = self._client._unary("GetSweep", pb.GetSweepRequest(id=self.id))
+        return self
+
+    def cancel(self) -> "Sweep":
+        """Cancels every point not yet done (queued points never start)."""
+        self.record = self._client._unary("CancelSweep", pb.CancelSweepRequest(id=self.id))
+        return self
+
+    def job(self, index: int) -> Job:
+        """The job of point ``index``."""
+        return self._client.job(self.record.points[index].job_id)
+
+    def watch(self) -> Iterator[Tuple[int, Dict[str, str], LoadSample]]:
+        """Every point's load samples as they are made (WatchSweep): (point index, labels,
+        sample), until the sweep has ended; ``record`` follows the sweep's state meanwhile. A
+        dropped connection resumes each point from its next sample, so nothing repeats."""
+        c = self._client
+        next_seq: Dict[int, int] = {}
+        lost_since: Optional[float] = None
+        while True:
+            req = pb.WatchSweepRequest(id=self.id, with_loads=True)
+            n = len(self.record.points)
+            req.from_seq.extend(next_seq.get(k, 0) for k in range(n))
+            call = c._stub.WatchSweep(req, metadata=c._metadata)
+            err: Optional[grpc.RpcError] = None
+            try:
+                for ev in call:
+                    lost_since = None
+                    if ev.HasField("sweep"):
+                        self.record = ev.sweep
+                    for pl in ev.loads:
+                        labels = {l.field: l.value for l in pl.labels}
+                        for s in pl.samples:
+                            if s.seq < next_seq.get(pl.point, 0):
+                                continue
+                            next_seq[pl.point] = s.seq + 1
+                            yield pl.point, labels, LoadSample.from_pb(s)
+                if self.state.final:
+                    return
+            except grpc.RpcError as e:
+                if e.code() not in _RETRY_STREAM:
+                    raise from_rpc_error(e, c.server) from None
+                err = e
+            finally:
+                call.cancel()
+            lost_since = c._retry_or_raise(lost_since, err, f"sweep {self.id}")
+
+    def wait(self, timeout: Optional[float] = None) -> "Sweep":
+        """Polls until the sweep has ended; returns self with the final record (check
+        ``state``: FAILED says some point did not succeed, each point says why)."""
+        end = None if timeout is None else time.monotonic() + timeout
+        while not self.refresh().state.final:
+            if end is not None and time.monotonic() > end:
+                raise WaitTimeout(f"sweep {self.id} is still {self.state} after {timeout:g} s")
+            time.sleep(0.5)
+        return self
+
+    def __repr__(self) -> str:
+        return f"Sweep({self.id!r}, {self.state}, {len(self.record.points)} points)"
+

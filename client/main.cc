@@ -432,6 +432,16 @@ int cmd_list(Connection& c, const Globals& g) {
 }
 
 int cmd_cancel(Connection& c, const std::string& id) {
+  if (id.rfind("sweep-", 0) == 0) {  // a sweep: every point not yet done
+    v1::CancelSweepRequest req;
+    req.set_id(id);
+    v1::Sweep s;
+    auto ctx = c.context(30);
+    const grpc::Status st = c.stub().CancelSweep(ctx.get(), req, &s);
+    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+    std::printf("%s: cancel requested (%s)\n", id.c_str(), v1::JobState_Name(s.state()).c_str());
+    return kOk;
+  }
   v1::CancelJobRequest req;
   req.set_id(id);
   v1::Job job;
@@ -535,8 +545,8 @@ int main(int argc, char** argv) {
   auto* status_cmd = app.add_subcommand("status", "state and progress of a job");
   status_cmd->add_option("job", job_id, "job id")->required();
   auto* list_cmd = app.add_subcommand("list", "every job the server has");
-  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a job");
-  cancel_cmd->add_option("job", job_id, "job id")->required();
+  auto* cancel_cmd = app.add_subcommand("cancel", "cancel a job or a sweep");
+  cancel_cmd->add_option("job", job_id, "job or sweep id")->required();
   auto* resume_cmd = app.add_subcommand(
       "resume", "queue an INTERRUPTED job again: it goes on from its checkpoint");
   resume_cmd->add_option("job", job_id, "job id")->required();

@@ -215,7 +215,12 @@ class Cli(unittest.TestCase):
             self.assertIn("--vary seed=1:2", err)
             rc, text, err = cli("sweep", small, "--vary", "dam.clear_gap_m=0.04,0.06",
                                 "--vary", "seed=1..2", "--out", out, server=srv.address)
-        self.assertEqual(rc, 0, err)
+            self.assertEqual(rc, 0, err)
+            sweep_id = text.split()[1].rstrip(":")
+            # cancel takes a sweep's id too; a finished sweep stays as it ended
+            rc2, text2, err2 = cli("cancel", sweep_id, server=srv.address)
+            self.assertEqual(rc2, 0, err2)
+            self.assertIn("SUCCEEDED", text2)
         self.assertIn("4 of 4 points succeeded", text)
         self.assertIn("point 3 (dam.clear_gap_m=0.06 seed=2) SUCCEEDED", err)  # piped: lines
         with open(os.path.join(out, "sweep.csv")) as f:

@@ -14,6 +14,7 @@ endfunction()
 sabodem_test(engine_verification verification
   SOURCES
     verification/normal_impact_test.cc
+    verification/contact_onset_test.cc
     verification/energy_momentum_test.cc
     verification/friction_test.cc
     verification/cylinder_contact_test.cc
@@ -116,6 +117,12 @@ if(SABODEM_BUILD_SERVER)
   set_tests_properties(e2e.dashboard_in_a_browser PROPERTIES LABELS e2e
     ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+
+# docs/speed-accuracy.md, "Contact onset within the step": onset_accuracy [--h 0.8] (seconds)
+add_executable(onset_accuracy bench/onset_accuracy.cc)
+target_link_libraries(onset_accuracy PRIVATE sabodem_engine)
+target_include_directories(onset_accuracy PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(onset_accuracy PRIVATE ${SABODEM_WARNINGS})
 
 if(SABODEM_BUILD_SERVER)
   # docs/img/dam-frame.svg: dam_picture docs/img/dam-frame.svg

@@ -40,6 +40,10 @@ struct ContactResponse {
   Vec3 force = Vec3::Zero();           // on body a (b gets the opposite) at the contact point
   Vec3 rolling_torque = Vec3::Zero();  // on body a (b gets the opposite)
   double normal_force = 0.0;           // >= 0
+  // The largest instantaneous normal force of the law over the step (ContactOnset::kExact: the
+  // law's own force along the step's exact motion, touch and peak inside the step included; the
+  // force applied, `normal_force`, is the step's impulse over dt). Otherwise `normal_force`.
+  double peak_normal_force = 0.0;
   bool sliding = false;
 };
 

@@ -10,6 +10,18 @@
 
 namespace sabodem {
 
+// How the normal force treats the step in which a contact begins and ends (docs/speed-accuracy.md,
+// "Contact onset within the step"; linear_spring_dashpot.h).
+enum class ContactOnset : std::uint8_t {
+  // F_n = max(0, K_n delta + c_n d(delta)/dt) at the step's overlap and half-step velocity: the
+  // dashpot's force jumps at first touch, so the error is first order in the step and depends on
+  // where in the step the touch falls.
+  kStep = 0,
+  // The force that moves the pair over the step as the law's damped oscillator does: touch and
+  // release inside the step included, the pair's other loads held over the step.
+  kExact = 1,
+};
+
 struct ContactParams {
   double normal_stiffness = 1.0e6;      // K_n [N/m] (paper Table 1)
   double tangential_stiffness = 3.5e5;  // K_s [N/m] (paper Table 1)
@@ -26,6 +38,9 @@ struct ContactParams {
   double rolling_friction = 0.0;          // mu_r [-]
   double rolling_stiffness_factor = 1.0;  // [-]
   double rolling_damping_ratio = 0.0;     // eta_r [-], c_r = 2 eta_r sqrt(I_eff k_r)
+  // The normal force's time discretisation (a numerical choice, not a material property; a case
+  // sets it for every pair with numerics.contact_onset).
+  ContactOnset onset = ContactOnset::kStep;
 
   // Returns the first bad field ("normal_stiffness: must be > 0, got -1"), with `prefix`
   // prepended to the field path.

@@ -109,6 +109,7 @@ void boulder_pairs(BodyStore& b, PairList<Law>& l, const ContactInputs& in, Thre
       b.torque[j] -= g.arm_b.cross(r.force) + r.rolling_torque;
     }
     ++stats.touching;
+    stats.peak_normal_force = std::max(stats.peak_normal_force, r.peak_normal_force);
     stats.note_overlap(g.overlap, std::min(b.radius[i], b.radius[j]), i);
   }
 }
@@ -135,6 +136,7 @@ template <class Law>
       Law::respond(in.laws.params<Law>(l.slot[p]), l.coeff[p], k, in.dt, l.history[p]);
   l.touching[p] = 1;
   ++stats.touching;
+  stats.peak_normal_force = std::max(stats.peak_normal_force, r.peak_normal_force);
   stats.note_overlap(g.overlap, b.radius[i], i);
   b.force[i] += r.force;
   b.torque[i] += g.arm_a.cross(r.force) + r.rolling_torque;
@@ -188,6 +190,7 @@ void inner_pairs(BodyStore& b, ContactCache& cache, const ContactInputs& in,
       partner.push_back({j, -r.force, -tb});
     }
     ++stats.touching;
+    stats.peak_normal_force = std::max(stats.peak_normal_force, r.peak_normal_force);
     stats.note_overlap(g.overlap, std::min(b.radius[i], b.radius[j]), i);
   }
   PairList<Law>& sp = cache.set<Law>()[PairKind::kBoulderPlane];
@@ -207,6 +210,7 @@ void structure_pairs(const BodyStore& b, ContactCache& cache, const ContactInput
     torque[j] -= g.arm_b.cross(r.force) + r.rolling_torque;
     ++stats.touching;
     ++stats.structure_touching;
+    stats.peak_normal_force = std::max(stats.peak_normal_force, r.peak_normal_force);
     stats.note_overlap(g.overlap, std::min(b.radius[i], b.radius[j]), i);
     if (record && j < loads.element.size()) loads.element[j] -= r.force;  // p_kj of Eq. 20
   };
@@ -254,6 +258,7 @@ void merge(ContactStats& into, const ContactStats& from) {
   into.note_overlap(from.max_overlap_ratio, from.worst_body);
   into.touching += from.touching;
   into.structure_touching += from.structure_touching;
+  into.peak_normal_force = std::max(into.peak_normal_force, from.peak_normal_force);
 }
 
 void ContactLoads::sum_plane_blocks(std::size_t planes) {

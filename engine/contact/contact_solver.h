@@ -25,6 +25,7 @@ struct ContactStats {
   std::uint32_t worst_body = 0;    // the boulder of that pair (the lowest index on a tie)
   std::size_t touching = 0;
   std::size_t structure_touching = 0;  // boulder-structure contacts
+  double peak_normal_force = 0.0;      // the largest ContactResponse::peak_normal_force [N]
   void note_overlap(double ratio, std::uint32_t body) {
     if (ratio > max_overlap_ratio || (ratio == max_overlap_ratio && body < worst_body)) {
       max_overlap_ratio = ratio;

@@ -12,10 +12,17 @@
 //              F_s = -K_s xi - c_s v_t, capped at C + tan(phi) F_n; on slip xi is reset to the
 //              value that reproduces the capped force, so a later stick starts from the slip force.
 // Rolling:     EPSD model (Ai et al. 2011, type C), same history treatment with the rolling angle.
+//
+// The normal force's time discretisation is ContactParams::onset. kStep evaluates the formula
+// above at the step's overlap and half-step velocity. kExact (exact_normal_force) applies the
+// force that moves the pair over the step as the law's damped oscillator does, from the touch
+// (inside the step) to the release (force back to zero, inside the step), so restitution, contact
+// time and peak force do not depend on where in a step the touch falls.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "engine/contact/contact_law.h"
 #include "engine/contact/contact_params.h"
@@ -29,7 +36,21 @@ class LinearSpringDashpot {
   struct History {
     Vec3 shear = Vec3::Zero();  // tangential spring stretch xi [m]
     Vec3 roll = Vec3::Zero();   // rolling spring angle [rad]
-    History flipped() const { return History{-shear, -roll}; }
+    // ContactOnset::kExact only: where the normal oscillator is (NormalPhase) and one number that
+    // phase needs (exact_normal_force). Both are the same seen from either body.
+    // (56 bytes, no padding: histories are checkpointed as bytes.)
+    float normal_aux = 0.0f;
+    std::uint32_t normal_phase = 0;
+    History flipped() const { return History{-shear, -roll, normal_aux, normal_phase}; }
+  };
+
+  // The phases of ContactOnset::kExact's normal force.
+  enum NormalPhase : std::uint32_t {
+    kFresh = 0,      // value-initialised: the pair did not touch at the last step
+    kTouched = 1,    // touched inside the last step; aux: the law's overlap then minus the body's
+    kEngaged = 2,    // aux: the overlap rate the contact alone left at the last step
+    kReleasing = 3,  // released inside the last step; aux: the rate still to remove
+    kReleased = 4,   // the force has returned to zero (the overlap need not have)
   };
 
   // Set at each neighbour rebuild from the pair's masses (square roots once, not every step).
@@ -38,6 +59,7 @@ class LinearSpringDashpot {
     double tangential = 0.0;  // c_s [N s/m]
     double rolling = 0.0;     // c_r [N m s/rad]
     double r_eff = 0.0;       // rolling radius [m]
+    double m_eff = 0.0;       // the normal mode's mass [kg] (ContactOnset::kExact)
   };
 
   static Coefficients coefficients(const Params& p, const PairInertia& m) {
@@ -46,6 +68,7 @@ class LinearSpringDashpot {
                p.normal_damping_rate * m.m_eff;
     c.tangential = 2.0 * p.tangential_damping_ratio * std::sqrt(m.m_eff * p.tangential_stiffness);
     c.r_eff = m.r_eff;
+    c.m_eff = m.m_eff;
     const double kr = rolling_stiffness(p, m.r_eff);
     c.rolling = 2.0 * p.rolling_damping_ratio * std::sqrt(m.i_eff * kr);
     return c;
@@ -72,14 +95,23 @@ class LinearSpringDashpot {
     ContactResponse out;
     const Vec3& n = k.normal;
     const double vn = n.dot(k.velocity);  // < 0 while approaching
-    const double fn = std::max(0.0, p.normal_stiffness * k.overlap - c.normal * vn);
-    out.normal_force = fn;
+    double fn;
+    if (p.onset == ContactOnset::kExact) {
+      fn = exact_normal_force(p, c, k.overlap, -vn, dt, h, out.peak_normal_force);
+    } else {
+      fn = std::max(0.0, p.normal_stiffness * k.overlap - c.normal * vn);
+      out.peak_normal_force = fn;
+    }
+    // kExact may return a negative impulse in the step after the touch of a contact of a few
+    // steps (linear_spring_dashpot.cc): it is applied, but friction and rolling see no pull
+    const double fc = std::max(0.0, fn);
+    out.normal_force = fc;
 
     const Vec3 vt = k.velocity - vn * n;
     h.shear = rotate_into_tangent_plane(h.shear, n) + vt * dt;
     const double ct = c.tangential;
     Vec3 ft = -p.tangential_stiffness * h.shear - ct * vt;
-    const double cap = p.cohesion + p.friction * fn;
+    const double cap = p.cohesion + p.friction * fc;
     const double ft2 = ft.squaredNorm();
     if (ft2 > cap * cap) {
       ft *= cap / std::sqrt(ft2);
@@ -95,7 +127,7 @@ class LinearSpringDashpot {
       const double kr = rolling_stiffness(p, c.r_eff);
       const double cr = c.rolling;
       Vec3 m = -kr * h.roll - cr * w;
-      const double mcap = p.rolling_friction * c.r_eff * fn;
+      const double mcap = p.rolling_friction * c.r_eff * fc;
       const double m2 = m.squaredNorm();
       if (m2 > mcap * mcap) {
         m *= mcap / std::sqrt(m2);
@@ -105,6 +137,12 @@ class LinearSpringDashpot {
     }
     return out;
   }
+
+  // ContactOnset::kExact's normal force for the step dt from the overlap and its rate
+  // (d(delta)/dt, the half-step value) now; updates the history's normal phase and sets `peak`
+  // (ContactResponse::peak_normal_force). The equations are in linear_spring_dashpot.cc.
+  static double exact_normal_force(const Params& p, const Coefficients& c, double overlap,
+                                   double rate, double dt, History& h, double& peak);
 
   // The normal spring's energy: what a scene that starts with overlaps puts into the budget.
   static double elastic_energy(const Params& p, const Coefficients&, double overlap,

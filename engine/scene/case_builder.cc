@@ -313,9 +313,14 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.domain.lo = Vec3(back - 0.1, -0.5 * f.width_m - 0.05, -0.2);
   ws.domain.hi = Vec3(f.length_m, 0.5 * f.width_m + 0.05, f.wall_height_m + 1.0);
 
-  ContactLawTable laws(3, c.contact.boulder_boulder);
-  laws.set(kBoulderMaterial, kWallMaterial, c.contact.boulder_wall);
-  laws.set(kBoulderMaterial, kDamMaterial, c.contact.boulder_dam);
+  // the normal force's time discretisation is a numerical choice: every pair takes the case's
+  const auto with_onset = [&](ContactParams p) {
+    p.onset = c.numerics.contact_onset;
+    return p;
+  };
+  ContactLawTable laws(3, with_onset(c.contact.boulder_boulder));
+  laws.set(kBoulderMaterial, kWallMaterial, with_onset(c.contact.boulder_wall));
+  laws.set(kBoulderMaterial, kDamMaterial, with_onset(c.contact.boulder_dam));
 
   Scene scene;
   scene.world = std::make_unique<World>(ws, laws);

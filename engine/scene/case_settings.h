@@ -60,6 +60,9 @@ struct NumericsSettings {
   int threads = 0;                    // 0: every core the job is given (World::prepare)
   bool multi_rate = true;             // the frame on its own inner step (world/sub_cycler.h)
   int inner_steps = 0;                // 0: automatic
+  // The contact normal force's time discretisation for every material pair (ContactOnset,
+  // contact_params.h): kStep as before; kExact resolves touch and release inside the step.
+  ContactOnset contact_onset = ContactOnset::kStep;
 };
 
 struct OutputSettings {

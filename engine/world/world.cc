@@ -417,6 +417,7 @@ Status World::step() {
   last_worst_body_ = cs.worst_body;
   last_touching_ = cs.touching;
   last_structure_touching_ = cs.structure_touching;
+  last_peak_normal_force_ = cs.peak_normal_force;
   kinetic_ = is.kinetic_energy;
   energy_in_ += is.work;
   rebuild_due_ = is.rebuild_due;

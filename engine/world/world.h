@@ -150,6 +150,9 @@ class World {
   std::size_t tangent_renewals() const { return sub_cycler_.resyncs(); }
   const ContactCache& contacts() const { return cache_; }
   const ContactLoads& contact_loads() const { return contact_loads_; }
+  // the largest contact force of the last step (ContactResponse::peak_normal_force; 0 before the
+  // first step and after a restore)
+  double peak_normal_force() const { return last_peak_normal_force_; }
   double energy_input() const { return energy_in_; }
   double kinetic_energy() const { return kinetic_; }
   std::size_t removed_downstream() const { return removed_downstream_; }
@@ -215,6 +218,7 @@ class World {
   std::uint32_t last_worst_body_ = 0;
   std::size_t last_touching_ = 0;
   std::size_t last_structure_touching_ = 0;
+  double last_peak_normal_force_ = 0.0;
   std::size_t removed_downstream_ = 0;
   std::size_t removed_other_ = 0;
   Vec3 momentum_supplied_ = Vec3::Zero();

@@ -1,7 +1,7 @@
 // bench_engine: particle-steps per second, wall time and memory of the engine.
 //
 //   bench_engine --data DIR [--n 1000,8000,64000] [--settle 20000] [--timed 20000]
-//                [--threads 1,2] [--json]
+//                [--threads 1,2] [--contact-onset step|exact] [--json]
 //     the peer kit's `chute` scene (../shared/peers), so the figures compare directly with
 //     LAMMPS, LIGGGHTS and YADE run by ../shared/peers/run_all.sh on the same machine; DIR holds
 //     init_N<N>.data written by ../shared/peers/gen_init.py.
@@ -110,7 +110,7 @@ std::vector<int> int_list(const std::string& v) {
 }
 
 int chute(const std::string& dir, const std::vector<int>& ns, const std::vector<int>& threads,
-          long settle, long timed, bool json) {
+          long settle, long timed, bool json, ContactOnset onset) {
   std::printf("%-7s %7s %10s %10s %16s %9s %9s %8s %8s  %s\n", "N", "threads", "settle_s",
               "timed_s", "particle-steps/s", "peak_MiB", "KiB/body", "rebuilds", "zcm_m",
               "stage share (timed)");
@@ -118,7 +118,7 @@ int chute(const std::string& dir, const std::vector<int>& ns, const std::vector<
     for (int t : threads) {
       const std::string file = dir + "/init_N" + std::to_string(n) + ".data";
       const double rss0 = rss_mib();
-      auto made = bench::make_chute_world(file, t);
+      auto made = bench::make_chute_world(file, t, onset);
       if (!made) {
         std::fprintf(stderr, "%s\n", made.error().to_string().c_str());
         return 1;
@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   long settle = 20000, timed = 20000;
   double end = 0.0;
   bool json = false, single_rate = false, threads_given = false;
+  ContactOnset onset = ContactOnset::kStep;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     const bool has_value = i + 1 < argc;
@@ -254,6 +255,13 @@ int main(int argc, char** argv) {
       settle = std::stol(argv[++i]);
     } else if (k == "--timed" && has_value) {
       timed = std::stol(argv[++i]);
+    } else if (k == "--contact-onset" && has_value) {
+      const std::string v = argv[++i];
+      onset = v == "exact" ? ContactOnset::kExact : ContactOnset::kStep;
+      if (v != "exact" && v != "step") {
+        std::fprintf(stderr, "bench_engine: --contact-onset step|exact\n");
+        return 2;
+      }
     } else {
       std::fprintf(stderr,
                    "usage: bench_engine --data DIR [--n ...] [--threads ...] | --case FILE\n");
@@ -269,5 +277,5 @@ int main(int argc, char** argv) {
     return 2;
 #endif
   }
-  return chute(dir, ns, threads, settle, timed, json);
+  return chute(dir, ns, threads, settle, timed, json, onset);
 }

@@ -8,7 +8,8 @@
 
 namespace sabodem::bench {
 
-Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double lx, int threads) {
+Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double lx, int threads,
+                               ContactOnset onset) {
   ContactParams law;
   law.normal_stiffness = 1.0e6;
   law.tangential_stiffness = 3.5e5;
@@ -16,6 +17,7 @@ Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double l
   law.normal_damping_rate = 9365.844;
   law.tangential_damping_ratio = 0.0;
   law.friction = 0.466;
+  law.onset = onset;
   WorldSettings s;
   const double th = deg_to_rad(11.4);
   s.gravity = 9.81 * Vec3(std::sin(th), 0.0, -std::cos(th));
@@ -40,7 +42,7 @@ Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double l
   return w;
 }
 
-Result<World> make_chute_world(int n, std::uint64_t seed, int threads) {
+Result<World> make_chute_world(int n, std::uint64_t seed, int threads, ContactOnset onset) {
   constexpr double kDmin = 0.030, kDmax = 0.040, kWidth = 0.30, kSpacing = 1.1 * kDmax;
   Random rng(seed);
   const double lx = 0.60 * n / 1000.0;
@@ -60,10 +62,10 @@ Result<World> make_chute_world(int n, std::uint64_t seed, int threads) {
             Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
         spheres.push_back(s);
       }
-  return make_chute_world(spheres, lx, threads);
+  return make_chute_world(spheres, lx, threads, onset);
 }
 
-Result<World> make_chute_world(const std::string& path, int threads) {
+Result<World> make_chute_world(const std::string& path, int threads, ContactOnset onset) {
   std::ifstream in(path);
   if (!in) return Error{ErrorCode::kIo, "cannot open " + path, ""};
   struct Atom {
@@ -97,7 +99,7 @@ Result<World> make_chute_world(const std::string& path, int threads) {
   if (atoms.empty() || lx <= 0.0) return Error{ErrorCode::kIo, path + ": no atoms or box", ""};
   std::vector<ChuteSphere> spheres;
   for (const auto& [id, a] : atoms) spheres.push_back({a.d, a.rho, a.x, a.v});
-  return make_chute_world(spheres, lx, threads);
+  return make_chute_world(spheres, lx, threads, onset);
 }
 
 }  // namespace sabodem::bench

@@ -19,13 +19,17 @@ struct ChuteSphere {
 };
 
 // The scene with the given spheres in a periodic box of length lx.
-// `threads`: the step's threads (0: every core).
-Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double lx, int threads = 1);
+// `threads`: the step's threads (0: every core); `onset`: the contacts' normal-force scheme
+// (ContactParams::onset; the peers' is kStep).
+Result<World> make_chute_world(const std::vector<ChuteSphere>& spheres, double lx, int threads = 1,
+                               ContactOnset onset = ContactOnset::kStep);
 // Reads a LAMMPS `atom_style sphere` data file written by the kit's gen_init.py.
-Result<World> make_chute_world(const std::string& data_file, int threads = 1);
+Result<World> make_chute_world(const std::string& data_file, int threads = 1,
+                               ContactOnset onset = ContactOnset::kStep);
 // The kit's initial state built here, by gen_init.py's recipe (a jittered lattice 1.1 d_max
 // apart, 0.6 m of box per 1000 spheres, d uniform in [30, 40] mm, |v| <= 0.05 m/s per
 // component) with the engine's own random numbers: the same scene, not the same bits.
-Result<World> make_chute_world(int n, std::uint64_t seed, int threads = 1);
+Result<World> make_chute_world(int n, std::uint64_t seed, int threads = 1,
+                               ContactOnset onset = ContactOnset::kStep);
 
 }  // namespace sabodem::bench

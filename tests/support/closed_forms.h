@@ -25,6 +25,17 @@ inline Impact clipped_dashpot_impact(double h) {
   return {e, w0_tc};
 }
 
+// The largest force of that contact over m v0 w0. F/(m v0 w0) = e^{-h w0 t} (2h cos(wd t) +
+// (1 - 2h^2)/sqrt(1-h^2) sin(wd t)): at the touch (2h, the dashpot's jump) for h >= 1/2, else where
+// its slope vanishes, wd t = atan2(s (1 - 4h^2), h (1 - 4h^2) + 2h).
+inline double clipped_dashpot_peak_force(double h) {
+  if (h >= 0.5) return 2.0 * h;
+  const double s = std::sqrt(1.0 - h * h);
+  const double a = 1.0 - 4.0 * h * h;
+  const double t = std::atan2(s * a, h * a + 2.0 * h) / s;  // w0 t
+  return std::exp(-h * t) * (2.0 * h * std::cos(s * t) + (1.0 - 2.0 * h * h) / s * std::sin(s * t));
+}
+
 // The same law if the contact lasted until the overlap returned to zero (the textbook formula).
 inline Impact overlap_release_impact(double h) {
   const double s = std::sqrt(1.0 - h * h);

@@ -435,6 +435,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(n, contact_step_fraction, nu.contact_step_fraction);
   TAKE(n, spring_step_fraction, nu.spring_step_fraction);
   if (n.rotation() == v1::POSTURE_MATRIX) nu.rotation = RotationMethod::kPostureMatrix;
+  if (n.contact_onset() == v1::EXACT) nu.contact_onset = ContactOnset::kExact;
   TAKE(n, skin_m, nu.skin_m);
   TAKE(n, max_overlap_fraction, nu.max_overlap_fraction);
   TAKE(n, allow_above_critical, nu.allow_above_critical);
@@ -559,6 +560,7 @@ v1::Case to_proto(const CaseSettings& s) {
   n->set_spring_step_fraction(nu.spring_step_fraction);
   n->set_rotation(nu.rotation == RotationMethod::kPostureMatrix ? v1::POSTURE_MATRIX
                                                                 : v1::QUATERNION);
+  n->set_contact_onset(nu.contact_onset == ContactOnset::kExact ? v1::EXACT : v1::STEP);
   n->set_skin_m(nu.skin_m);
   n->set_max_overlap_fraction(nu.max_overlap_fraction);
   n->set_allow_above_critical(nu.allow_above_critical);

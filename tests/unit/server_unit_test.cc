@@ -648,3 +648,25 @@ TEST(EnsembleSummary, MeanOverTheMembersThatHaveAFigureAndTheReasonWhenNoneHas) 
 
 }  // namespace
 }  // namespace sabodem
+
+namespace sabodem::server {
+namespace {
+
+// numerics.contact_onset reaches every material pair of the built scene, and comes back in the
+// normalized case (STEP when absent: the default scheme is unchanged).
+TEST(CaseMapping, ContactOnsetReachesTheSceneAndTheNormalizedCase) {
+  auto c = parse_case_json(R"({"numerics": {"contact_onset": "EXACT"}})");
+  ASSERT_TRUE(c.ok());
+  std::vector<Violation> v;
+  const CaseSettings s = to_settings(*c, &v);
+  ASSERT_TRUE(v.empty());
+  EXPECT_EQ(s.numerics.contact_onset, ContactOnset::kExact);
+  EXPECT_EQ(to_proto(s).numerics().contact_onset(), v1::EXACT);
+  auto plain = parse_case_json("{}");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(to_proto(to_settings(*plain, &v)).numerics().contact_onset(), v1::STEP);
+  EXPECT_FALSE(parse_case_json(R"({"numerics": {"contact_onset": "SMOOTH"}})").ok());
+}
+
+}  // namespace
+}  // namespace sabodem::server

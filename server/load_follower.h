@@ -1,6 +1,7 @@
 // A job's load samples read in order from a sequence number, for as long as the job runs: the
 // writer's log while it writes (a view opened while the job was queued would not see what the
-// writer adds later), a read-only view of its own once the job is final. StreamLoads follows one
+// writer adds later), and once the job is final a read-only view opened after its end (a job
+// that ran and ended between two reads is never missed). StreamLoads follows one
 // job with it, WatchSweep every point of a sweep.
 #pragma once
 
@@ -28,6 +29,7 @@ class LoadFollower {
   std::shared_ptr<JobEntry> job_;
   std::shared_ptr<RecordLog> held_;
   std::size_t next_ = 0;
+  bool complete_ = false;  // held_ was opened after the job ended: it holds every record
 };
 
 }  // namespace sabodem::server

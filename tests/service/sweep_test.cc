@@ -130,6 +130,30 @@ TEST_F(Sweeps, EveryPointRunsAndStreamsItsLoadsUnderItsLabels) {
   }
 }
 
+// Points so short that each runs and ends between two of the stream's looks: a point's log
+// first opened while its job was queued must still give every sample.
+TEST_F(Sweeps, PointsThatRunBetweenTwoLooksStreamEverySample) {
+  v1::Sweep s;
+  ASSERT_TRUE(
+      submit_sweep(sweep_of(small_case(0.04, 10), {{"seed", {"1", "2", "3", "4"}}}), &s).ok());
+  grpc::ClientContext c;
+  authorize(c);
+  v1::WatchSweepRequest req;
+  req.set_id(s.id());
+  req.set_with_loads(true);
+  auto reader = stub_->WatchSweep(&c, req);
+  v1::SweepEvent ev;
+  std::map<int, std::int64_t> samples;
+  while (reader->Read(&ev)) {
+    if (ev.has_sweep()) s = ev.sweep();
+    for (const v1::PointLoads& pl : ev.loads()) samples[pl.point()] += pl.samples_size();
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(s.state(), v1::SUCCEEDED);
+  for (const v1::SweepPoint& p : s.points())
+    EXPECT_EQ(samples[p.index()], get(p.job_id()).progress().load_samples()) << p.index();
+}
+
 TEST_F(Sweeps, ABadValueIsRefusedNamingThePointAndFieldAndNothingIsStored) {
   v1::Sweep s;
   grpc::Status st =
@@ -195,7 +219,9 @@ class SweepsInASmallQueue : public Sweeps {
 
 TEST_F(SweepsInASmallQueue, PointsWaitForRoomAndLeaveHalfTheQueueToOthers) {
   v1::Sweep s;
-  ASSERT_TRUE(submit_sweep(sweep_of(small_case(0.15), {{"seed", {"1", "2", "3"}}}), &s).ok());
+  ASSERT_TRUE(submit_sweep(sweep_of(small_case(0.6), {{"seed", {"1", "2", "3"}}}), &s).ok());
+  // each point runs for a second or more: while the first runs and the second waits in the
+  // queue, the third has no room
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   s = get_sweep(s.id());
   int waiting = 0;

@@ -433,12 +433,8 @@ int cmd_list(Connection& c, const Globals& g) {
 
 int cmd_cancel(Connection& c, const std::string& id) {
   if (id.rfind("sweep-", 0) == 0) {  // a sweep: every point not yet done
-    v1::CancelSweepRequest req;
-    req.set_id(id);
     v1::Sweep s;
-    auto ctx = c.context(30);
-    const grpc::Status st = c.stub().CancelSweep(ctx.get(), req, &s);
-    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+    if (int rc = cancel_sweep(c, id, &s); rc != kOk) return rc;
     std::printf("%s: cancel requested (%s)\n", id.c_str(), v1::JobState_Name(s.state()).c_str());
     return kOk;
   }

@@ -133,12 +133,8 @@ int watch_sweep(Connection& c, const SweepArgs& a, const std::string& id, v1::Sw
     cancel = c.in_process();  // no one to ask; an in-process server dies with this process
   }
   if (cancel) {
-    v1::CancelSweepRequest req;
-    req.set_id(id);
     v1::Sweep s;
-    auto ctx = c.context(30);
-    const grpc::Status st = c.stub().CancelSweep(ctx.get(), req, &s);
-    if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+    if (int rc = cancel_sweep(c, id, &s); rc != kOk) return rc;
     std::cerr << "sabodem: sweep " << id << " cancelled\n";
     return kJobCancelled;
   }
@@ -202,6 +198,15 @@ int fetch_sweep(Connection& c, const SweepArgs& a, const v1::Sweep& s) {
 }
 
 }  // namespace
+
+int cancel_sweep(Connection& c, const std::string& id, v1::Sweep* out) {
+  v1::CancelSweepRequest req;
+  req.set_id(id);
+  auto ctx = c.context(30);
+  const grpc::Status st = c.stub().CancelSweep(ctx.get(), req, out);
+  if (!st.ok()) return fail(exit_code_for(st), explain(st, c.where()));
+  return kOk;
+}
 
 std::string parse_vary(const std::string& arg, v1::Variation* out) {
   const std::size_t eq = arg.find('=');

@@ -39,4 +39,7 @@ std::string read_sweep_file(const std::string& path, v1::SweepSpec* out);
 
 int cmd_sweep(Connection& c, const SweepArgs& a);
 
+// CancelSweep: kOk with the sweep as it is now, or the failure's exit code (message printed).
+int cancel_sweep(Connection& c, const std::string& id, v1::Sweep* out);
+
 }  // namespace sabodem::cli

@@ -120,18 +120,9 @@ Result<v1::Sweep> SweepManager::submit(const std::string& request_id, const v1::
   v1::SweepSpec normalized = spec;
   *normalized.mutable_base()->mutable_case_() = *base;
   const std::string print = print_of(normalized);
-  if (!request_id.empty() && !validate_only) {
+  if (!validate_only) {
     std::lock_guard<std::mutex> lock(mu_);
-    auto it = by_request_.find(request_id);
-    if (it != by_request_.end()) {
-      Entry& old = *sweeps_[it->second];
-      if (print_of(old.spec) != print)
-        return Error{ErrorCode::kAlreadyExists,
-                     "request_id '" + request_id + "' was used for sweep " + it->second +
-                         " with a different sweep; use a new request id",
-                     it->second};
-      return live(old);
-    }
+    if (auto r = same_request(request_id, print)) return *r;
   }
   std::vector<ExpandedPoint> points = expand_sweep(*base, spec.vary(), spec.combine(), &v);
   if (!v.empty())
@@ -164,13 +155,7 @@ Result<v1::Sweep> SweepManager::submit(const std::string& request_id, const v1::
   if (validate_only) return e->record;
 
   std::lock_guard<std::mutex> lock(mu_);
-  if (!request_id.empty() && by_request_.count(request_id)) {  // a twin landed meanwhile
-    Entry& old = *sweeps_[by_request_[request_id]];
-    if (print_of(old.spec) != print)
-      return Error{ErrorCode::kAlreadyExists, "request_id '" + request_id + "' was used",
-                   by_request_[request_id]};
-    return live(old);
-  }
+  if (auto r = same_request(request_id, print)) return *r;  // a twin landed meanwhile
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                       std::chrono::system_clock::now().time_since_epoch())
                       .count();
@@ -194,6 +179,20 @@ Result<v1::Sweep> SweepManager::submit(const std::string& request_id, const v1::
   spdlog::info("sweep {} accepted: {} points", id, stored.record.points_size());
   cv_.notify_all();
   return live(stored);
+}
+
+std::optional<Result<v1::Sweep>> SweepManager::same_request(const std::string& request_id,
+                                                            const std::string& print) {
+  if (request_id.empty()) return std::nullopt;
+  auto it = by_request_.find(request_id);
+  if (it == by_request_.end()) return std::nullopt;
+  Entry& old = *sweeps_[it->second];
+  if (print_of(old.spec) != print)
+    return Result<v1::Sweep>(Error{ErrorCode::kAlreadyExists,
+                                   "request_id '" + request_id + "' was used for sweep " +
+                                       it->second + " with a different sweep; use a new request id",
+                                   it->second});
+  return Result<v1::Sweep>(live(old));
 }
 
 v1::Sweep SweepManager::live(const Entry& e) {

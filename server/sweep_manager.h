@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -54,8 +55,12 @@ class SweepManager {
     bool final = false;
   };
   v1::Sweep live(const Entry& e);  // mu_ held
-  void feed();                     // the feeder thread
-  bool feed_once();                // mu_ held; true when a record changed
+  // The sweep an earlier submission with this request id made (mu_ held): nothing for a new id,
+  // that sweep for the same spec (`print`), ALREADY_EXISTS for another.
+  std::optional<Result<v1::Sweep>> same_request(const std::string& request_id,
+                                                const std::string& print);
+  void feed();       // the feeder thread
+  bool feed_once();  // mu_ held; true when a record changed
   Status save(const Entry& e) const;
   std::string dir_of(const std::string& id) const;
 

@@ -52,6 +52,19 @@ class Sweeps : public Service {
     ADD_FAILURE() << "timed out waiting on " << id << " (" << v1::JobState_Name(s.state()) << ")";
     return s;
   }
+  // WatchSweep with loads to its end: every event to on_event; the stream's status.
+  grpc::Status watch_sweep(const std::string& id,
+                           const std::function<void(const v1::SweepEvent&)>& on_event) {
+    grpc::ClientContext c;
+    authorize(c);
+    v1::WatchSweepRequest req;
+    req.set_id(id);
+    req.set_with_loads(true);
+    auto reader = stub_->WatchSweep(&c, req);
+    v1::SweepEvent ev;
+    while (reader->Read(&ev)) on_event(ev);
+    return reader->Finish();
+  }
   static bool sweep_final(const v1::Sweep& s) {
     v1::Job j;
     j.set_state(s.state());
@@ -69,18 +82,11 @@ TEST_F(Sweeps, EveryPointRunsAndStreamsItsLoadsUnderItsLabels) {
   EXPECT_EQ(s.points(1).labels(0).value(), "0.06");
   EXPECT_EQ(s.points(1).labels(1).value(), "2");
 
-  grpc::ClientContext c;
-  authorize(c);
-  v1::WatchSweepRequest req;
-  req.set_id(s.id());
-  req.set_with_loads(true);
-  auto reader = stub_->WatchSweep(&c, req);
-  v1::SweepEvent ev;
   std::map<int, std::int64_t> samples;  // by point
   std::map<int, std::int64_t> next_seq;
   std::set<int> seen_running;
   v1::Sweep last;
-  while (reader->Read(&ev)) {
+  const grpc::Status watched = watch_sweep(s.id(), [&](const v1::SweepEvent& ev) {
     if (ev.has_sweep()) {
       last = ev.sweep();
       for (const v1::SweepPoint& p : last.points())
@@ -95,8 +101,8 @@ TEST_F(Sweeps, EveryPointRunsAndStreamsItsLoadsUnderItsLabels) {
       }
       samples[pl.point()] += pl.samples_size();
     }
-  }
-  ASSERT_TRUE(reader->Finish().ok());
+  });
+  ASSERT_TRUE(watched.ok());
   EXPECT_EQ(last.state(), v1::SUCCEEDED);
   EXPECT_FALSE(seen_running.empty());  // streamed while the points ran, not only at the end
   for (const v1::SweepPoint& p : last.points()) {
@@ -136,19 +142,12 @@ TEST_F(Sweeps, PointsThatRunBetweenTwoLooksStreamEverySample) {
   v1::Sweep s;
   ASSERT_TRUE(
       submit_sweep(sweep_of(small_case(0.04, 10), {{"seed", {"1", "2", "3", "4"}}}), &s).ok());
-  grpc::ClientContext c;
-  authorize(c);
-  v1::WatchSweepRequest req;
-  req.set_id(s.id());
-  req.set_with_loads(true);
-  auto reader = stub_->WatchSweep(&c, req);
-  v1::SweepEvent ev;
   std::map<int, std::int64_t> samples;
-  while (reader->Read(&ev)) {
-    if (ev.has_sweep()) s = ev.sweep();
-    for (const v1::PointLoads& pl : ev.loads()) samples[pl.point()] += pl.samples_size();
-  }
-  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_TRUE(watch_sweep(s.id(), [&](const v1::SweepEvent& ev) {
+                if (ev.has_sweep()) s = ev.sweep();
+                for (const v1::PointLoads& pl : ev.loads())
+                  samples[pl.point()] += pl.samples_size();
+              }).ok());
   ASSERT_EQ(s.state(), v1::SUCCEEDED);
   for (const v1::SweepPoint& p : s.points())
     EXPECT_EQ(samples[p.index()], get(p.job_id()).progress().load_samples()) << p.index();

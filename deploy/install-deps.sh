@@ -41,8 +41,9 @@ packages=(
   # (Debian's ParaView cannot render offscreen without a display)
   python3-paraview xvfb
   # tests: the Python client (Debian's python3-grpcio and its stubs from proto/), VTK read-back,
-  # the design-office plot example, and openssl to make the TLS test's certificate
-  python3 python3-grpcio python3-protobuf python3-vtk9 python3-matplotlib openssl
+  # the design-office plot example, and openssl to make the TLS test's certificate (VTK
+  # read-back uses python3-paraview's vtk module: Debian 12's python3-vtk9 conflicts with it)
+  python3 python3-grpcio python3-protobuf python3-matplotlib openssl
   # the case file's JSON Schema checked against the shipped cases
   python3-jsonschema
   # the Python package (client/python): built with Debian's pip and setuptools, loads() as pandas

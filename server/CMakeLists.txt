@@ -25,6 +25,7 @@ add_library(sabodem_server_lib
   job_store.cc
   job_checkpoint.cc
   job_manager.cc
+  local_executor.cc
   result_files.cc
   vtk_poly_data.cc
   simulation_service.cc

@@ -17,6 +17,7 @@
 #include "engine/scene/case_settings.h"
 #include "sabodem/v1/service.pb.h"
 #include "server/case_mapping.h"
+#include "server/executor.h"
 #include "server/job_store.h"
 #include "server/wall_time_model.h"
 
@@ -94,7 +95,9 @@ struct JobEntry {
 
 class JobManager {
  public:
-  JobManager(JobStore& store, ServerLimits limits, int workers);
+  // `executor` runs the jobs' members (null: the local one, the server's worker threads).
+  JobManager(JobStore& store, ServerLimits limits, int workers,
+             std::unique_ptr<Executor> executor = nullptr);
   ~JobManager();
 
   // Loads every stored job (running ones become INTERRUPTED, queued ones queue again) and
@@ -130,6 +133,7 @@ class JobManager {
   int core_budget() const;
   void apply_core_budget(CaseSettings& settings) const;
   JobStore& store() { return store_; }
+  const Executor& executor() const { return *executor_; }
 
   // What the metrics endpoint shows: jobs by state, the queue, and the simulation speed of the
   // running jobs (the sum of their steps per second).
@@ -143,7 +147,11 @@ class JobManager {
 
  private:
   void worker();
+  // A job from the queue to its final state: its members on the executor, then its results.
   void run(const std::shared_ptr<JobEntry>& e);
+  // The ensemble's summary and the result files (results/) of a job whose members all ran.
+  void export_results(const std::shared_ptr<JobEntry>& e, const ExecutorJob& job,
+                      const MembersOutcome& ran);
   void finish(const std::shared_ptr<JobEntry>& e, v1::JobState state, const std::string& error);
   void save(JobEntry& e);  // e.mu held
   void retry_unsaved();
@@ -151,6 +159,7 @@ class JobManager {
 
   JobStore& store_;
   ServerLimits limits_;
+  std::unique_ptr<Executor> executor_;
   WallTimeModel wall_model_;  // the estimates' correction, from the jobs finished here
   int workers_;
   std::mutex mu_;

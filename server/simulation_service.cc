@@ -228,7 +228,7 @@ grpc::Status SimulationService::GetServerInfo(grpc::ServerContext* ctx,
   const ServerLimits& l = jobs_.limits();
   resp->set_version(version());
   resp->set_git_revision(git_revision());
-  resp->set_executor("local");
+  resp->set_executor(jobs_.executor().name());
   char host[256] = {};
   if (::gethostname(host, sizeof(host) - 1) == 0) resp->set_host(host);
   resp->set_workers(jobs_.workers());

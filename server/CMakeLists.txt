@@ -26,6 +26,9 @@ add_library(sabodem_server_lib
   job_checkpoint.cc
   job_manager.cc
   local_executor.cc
+  member_worker.cc
+  slurm_executor.cc
+  subprocess.cc
   result_files.cc
   vtk_poly_data.cc
   simulation_service.cc

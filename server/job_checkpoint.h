@@ -17,6 +17,7 @@
 
 #include "engine/core/result.h"
 #include "engine/observe/load_history.h"
+#include "engine/scene/design_load.h"
 
 namespace sabodem::server {
 
@@ -43,5 +44,20 @@ std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerp
 // records were written by that build: they cannot be compared), kInvalidArgument for another
 // format, a checksum mismatch, a truncated file.
 Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::string& fingerprint);
+
+// What a member run in a process of its own leaves (`sabodem-server --run-member`: members/<k>/
+// member.bin): its result and the run's facts, for the server to aggregate as if it had run
+// the member itself. Same header and checksum as a checkpoint, so the server refuses one that
+// another build wrote (its figures would not be this build's).
+struct MemberOutcome {
+  MemberResult result;
+  DesignLoads design;
+  MeasuredLoad measured = MeasuredLoad::kLoadCell;
+  double dt_s = 0.0, inner_dt_s = 0.0;
+  int inner_steps = 1;
+};
+std::string encode_member_outcome(const MemberOutcome& m, const std::string& fingerprint);
+Result<MemberOutcome> decode_member_outcome(const std::string& bytes,
+                                            const std::string& fingerprint);
 
 }  // namespace sabodem::server

@@ -9,6 +9,7 @@
 
 #include "engine/core/version.h"
 #include "server/json_log_formatter.h"
+#include "server/member_worker.h"
 #include "server/server_runtime.h"
 
 namespace {
@@ -77,6 +78,31 @@ int main(int argc, char** argv) {
   app.add_option("--log-format", log_format, "text: time, level, message; json: one object a line")
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
+  app.add_option("--executor", c.executor,
+                 "where jobs run: local (this server's worker threads) or slurm (a Slurm job "
+                 "array per job, a task per ensemble member; the data directory must be shared "
+                 "with the cluster's nodes at the same path)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  app.add_option("--slurm-partition", c.slurm.partition, "sbatch --partition");
+  app.add_option("--slurm-account", c.slurm.account, "sbatch --account");
+  app.add_option("--slurm-cpus-per-task", c.slurm.cpus_per_task,
+                 "sbatch --cpus-per-task, and each member's step threads")
+      ->capture_default_str();
+  app.add_option("--slurm-time", c.slurm.time, "sbatch --time (a task's wall time limit)");
+  app.add_option("--slurm-sbatch-args", c.slurm_sbatch_args_file,
+                 "file of more sbatch arguments, one a line (# comments)");
+  app.add_option("--slurm-worker", c.slurm.worker,
+                 "the program the tasks run with --run-member (default: this one)");
+  app.add_option("--slurm-poll-s", c.slurm.poll_s, "how often squeue and the tasks' logs are read")
+      ->capture_default_str();
+  sabodem::server::MemberWorkerOptions member;
+  app.add_option("--run-member", member.job_dir,
+                 "run one ensemble member of the job stored in this directory and exit (what a "
+                 "Slurm task runs; with --member)");
+  app.add_option("--member", member.member, "the member --run-member runs")->capture_default_str();
+  app.add_option("--threads", member.threads, "--run-member's step threads (0: every core)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   c.limits.max_wall_s = max_wall_h * 3600.0;
   c.limits.resume_on_start = !no_resume;
@@ -87,6 +113,8 @@ int main(int argc, char** argv) {
     spdlog::set_formatter(std::make_unique<sabodem::server::JsonLogFormatter>());
   else
     spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
+  if (!member.job_dir.empty()) return sabodem::server::run_member_worker(member);
+  if (c.executor == "slurm" && !app.count("--workers")) c.workers = 64;  // jobs followed at once
   sabodem::server::ServerRuntime rt;
 
   if (auto st = rt.start(c); !st) {

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -92,8 +93,34 @@ Status ServerRuntime::start(const ServerConfig& c) {
     so.bearer_token = trim(*t);
     if (so.bearer_token.empty()) return Error::invalid("--token-file", "the file is empty");
   }
-  store_ = std::make_unique<JobStore>(c.data_dir);
-  jobs_ = std::make_unique<JobManager>(*store_, c.limits, c.workers);
+  std::unique_ptr<Executor> executor;
+  if (c.executor == "slurm") {
+    SlurmOptions so_slurm = c.slurm;
+    if (!c.slurm_sbatch_args_file.empty()) {
+      auto args = read_sbatch_args(c.slurm_sbatch_args_file);
+      if (!args) return Error::invalid("--slurm-sbatch-args", args.error().message);
+      so_slurm.extra_args = *args;
+    }
+    if (so_slurm.cpus_per_task < 1) return Error::invalid("--slurm-cpus-per-task", "at least 1");
+    if (so_slurm.worker.empty()) {
+      std::error_code ec;
+      so_slurm.worker = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+      if (ec) return Error::invalid("--slurm-worker", "cannot find this program: " + ec.message());
+    }
+    executor = std::make_unique<SlurmExecutor>(so_slurm);
+  } else if (c.executor != "local") {
+    return Error::invalid("--executor", "\"" + c.executor + "\": local or slurm");
+  }
+  // the Slurm tasks find their job by its path, which must be the same on every node (a shared
+  // file system mounted alike): the data directory is made absolute
+  std::string data_dir = c.data_dir;
+  if (c.executor == "slurm") {
+    std::error_code ec;
+    data_dir = std::filesystem::absolute(c.data_dir, ec).lexically_normal().string();
+    if (ec) return Error::invalid("--data-dir", ec.message());
+  }
+  store_ = std::make_unique<JobStore>(data_dir);
+  jobs_ = std::make_unique<JobManager>(*store_, c.limits, c.workers, std::move(executor));
   if (Status s = jobs_->start(); !s) return s;
   sweeps_ = std::make_unique<SweepManager>(*jobs_, *store_);
   if (Status s = sweeps_->start(); !s) return s;

@@ -14,6 +14,7 @@
 #include "server/job_store.h"
 #include "server/metrics_endpoint.h"
 #include "server/simulation_service.h"
+#include "server/slurm_executor.h"
 
 namespace sabodem::server {
 
@@ -29,6 +30,9 @@ struct ServerConfig {
   int max_streams_per_client = 32;          // open streams per client address
   std::string metrics_listen;               // HOST:PORT of the Prometheus endpoint; empty: none
   std::string http_listen;                  // HOST:PORT of the dashboard; empty: none
+  std::string executor = "local";           // "local" or "slurm"
+  SlurmOptions slurm;                       // with executor "slurm"
+  std::string slurm_sbatch_args_file;       // more sbatch arguments, one a line
 };
 
 // Checks the listening rules: without TLS and a token, only loopback unless insecure; the

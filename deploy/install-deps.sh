@@ -44,6 +44,8 @@ packages=(
   # the design-office plot example, and openssl to make the TLS test's certificate (VTK
   # read-back uses python3-paraview's vtk module: Debian 12's python3-vtk9 conflicts with it)
   python3 python3-grpcio python3-protobuf python3-matplotlib openssl
+  # the Slurm executor's tests: a one-node Slurm of their own (tests/slurm/slurm_cluster.sh)
+  slurm-wlm munge
   # the case file's JSON Schema checked against the shipped cases
   python3-jsonschema
   # the Python package (client/python): built with Debian's pip and setuptools, loads() as pandas

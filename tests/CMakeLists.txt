@@ -56,7 +56,7 @@ target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})
 
 if(SABODEM_BUILD_SERVER)
   sabodem_test(server_unit unit
-    SOURCES unit/server_unit_test.cc unit/sweep_unit_test.cc
+    SOURCES unit/server_unit_test.cc unit/sweep_unit_test.cc unit/executor_unit_test.cc
     LIBS sabodem_server_lib)
   target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   sabodem_test(client_unit unit SOURCES unit/client_unit_test.cc unit/sweep_client_unit_test.cc
@@ -73,6 +73,11 @@ if(SABODEM_BUILD_SERVER)
   sabodem_server_test(resume_tests service service/resume_test.cc)
   sabodem_server_test(sweep_tests service service/sweep_test.cc)
   target_link_libraries(resume_tests PRIVATE sabodem_server_lib)  # crc32, to forge a header
+  # label slurm: the Slurm executor on a one-node Slurm of its own (tests/slurm/slurm_cluster.sh,
+  # as root with Debian's slurm-wlm and munge; skipped otherwise, failed in CI), ~1.5 min; in the
+  # default run
+  sabodem_server_test(slurm_tests slurm service/slurm_test.cc)
+  target_compile_definitions(slurm_tests PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   sabodem_server_test(metrics_tests service service/metrics_test.cc)
   target_link_libraries(metrics_tests PRIVATE PkgConfig::HTTPLIB)  # nlohmann: header-only
   sabodem_server_test(dashboard_tests service service/dashboard_test.cc)
@@ -81,7 +86,7 @@ if(SABODEM_BUILD_SERVER)
   sabodem_server_test(soak_tests soak service/soak_test.cc)
 endif()
 
-# Python tests run with Debian's interpreter (its python3-grpcio and python3-vtk9), whatever
+# Python tests run with Debian's interpreter (its python3-grpcio, and python3-paraview's vtk module), whatever
 # python3 comes first on PATH.
 if(SABODEM_BUILD_SERVER)
   set(SABODEM_PY_ENV
@@ -104,7 +109,7 @@ if(SABODEM_BUILD_SERVER)
     add_test(NAME e2e.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_cli.py Cli.test_${t})
     set_tests_properties(e2e.${t} PROPERTIES LABELS e2e ENVIRONMENT "${SABODEM_PY_ENV}" TIMEOUT 600)
   endforeach()
-  # the results' VTK files read back (python3-vtk9) and `sabodem view`'s script rendered by
+  # the results' VTK files read back (python3-paraview's vtk module) and `sabodem view`'s script rendered by
   # pvbatch offscreen when python3-paraview is installed (compiled only otherwise), ~15 s
   add_test(NAME e2e.vtk_results_read_back
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_vtk_results.py)

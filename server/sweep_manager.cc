@@ -257,7 +257,9 @@ Result<v1::Sweep> SweepManager::cancel(const std::string& id) {
     auto it = sweeps_.find(id);
     if (it == sweeps_.end()) return Error{ErrorCode::kNotFound, "no sweep " + id, "id"};
     Entry& e = *it->second;
-    if (e.final) return live(e);
+    // every point already ended (the feeder has not yet marked the sweep final): it stays as it
+    // ended, as a finished job does
+    if (v1::Sweep now = live(e); e.final || JobEntry::is_final(now.state())) return now;
     e.cancel = true;
     for (const v1::SweepPoint& p : e.record.points())
       if (!p.job_id().empty()) jobs.push_back(p.job_id());

@@ -176,6 +176,7 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
   int copy_member = 0;
   std::size_t copied = 0, snaps_copied = snaps->size();
   bool positioned = false;
+  int settle_polls = 0;  // polls since every member ended, waiting for Slurm to say so
   double last_t = 0.0;
   const double end_time = e.settings.output.end_time_s;
 
@@ -368,7 +369,17 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
     }
     if (changed) (void)loads->sync();
 
-    if (over == members && (copy_member == members || done_members < members)) break;
+    if (over == members && (copy_member == members || done_members < members)) {
+      // a member writes its result before its process exits: the job's record keeps Slurm's
+      // final word for every task (COMPLETED, not the RUNNING of a moment before), for up to
+      // half a minute of polls
+      bool slurm_final = true;
+      for (int k = 0; k < members; ++k) {
+        auto it = slurm.find(batch + "_" + std::to_string(k));
+        slurm_final = slurm_final && (it == slurm.end() || slurm_state_final(it->second.state));
+      }
+      if (!queried || slurm_final || ++settle_polls * o_.poll_s >= 30.0) break;
+    }
     const auto wake = Clock::now() + std::chrono::milliseconds(static_cast<long>(o_.poll_s * 1000));
     while (Clock::now() < wake && !e.cancel)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));

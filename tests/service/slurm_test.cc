@@ -104,13 +104,6 @@ class Slurm : public Service {
     for (const std::string& g : gaps) v->add_values(g);
     return req;
   }
-  v1::Sweep get_sweep(const std::string& id) {
-    v1::GetSweepRequest req;
-    req.set_id(id);
-    v1::Sweep s;
-    EXPECT_TRUE(stub_->GetSweep(ctx().get(), req, &s).ok());
-    return s;
-  }
   v1::Sweep wait_sweep(const std::string& id, double timeout_s = 300) {
     const auto end = std::chrono::steady_clock::now() +
                      std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));

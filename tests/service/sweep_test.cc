@@ -32,13 +32,6 @@ class Sweeps : public Service {
   grpc::Status submit_sweep(const v1::SubmitSweepRequest& req, v1::Sweep* out) {
     return stub_->SubmitSweep(ctx().get(), req, out);
   }
-  v1::Sweep get_sweep(const std::string& id) {
-    v1::GetSweepRequest req;
-    req.set_id(id);
-    v1::Sweep s;
-    EXPECT_TRUE(stub_->GetSweep(ctx().get(), req, &s).ok());
-    return s;
-  }
   v1::Sweep wait_sweep(const std::string& id, std::function<bool(const v1::Sweep&)> done,
                        double timeout_s = 120) {
     const auto end = std::chrono::steady_clock::now() +

@@ -96,6 +96,13 @@ class Service : public ::testing::Test {
     EXPECT_TRUE(stub_->GetJob(ctx().get(), req, &job).ok());
     return job;
   }
+  v1::Sweep get_sweep(const std::string& id) {
+    v1::GetSweepRequest req;
+    req.set_id(id);
+    v1::Sweep s;
+    EXPECT_TRUE(stub_->GetSweep(ctx().get(), req, &s).ok());
+    return s;
+  }
   v1::Job wait_for(const std::string& id, std::function<bool(const v1::Job&)> done,
                    double timeout_s = 120) {
     const auto end = std::chrono::steady_clock::now() +

@@ -28,7 +28,8 @@ const std::vector<HelpTopic>& help_topics() {
        "                  $XDG_DATA_HOME/sabodem or ~/.local/share/sabodem\n"},
       {"results", "the files a run leaves in its results folder", "FILES",
        "loads.csv         t_s and the dam load by every method (Eqs. 20, 21, 23, load cell), one\n"
-       "                  row per sample (an ensemble: the members' mean)\n"
+       "                  row per sample (an ensemble: the members' mean); a hung dam's load\n"
+       "                  cell through the logger's low-pass last (output.load_cell_filter_hz)\n"
        "members.csv       the same per ensemble member\n"
        "loads_band.csv    an ensemble's mean and standard deviation per sample\n"
        "summary.json      the figures: front arrival, load at front + N s, peak, plateau, design\n"

@@ -224,11 +224,14 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
     return static_cast<int>(std::find(head.begin(), head.end(), name) - head.begin());
   };
   const int ct = col("t_s"), cl = col("load_cell_n"), c23 = col("load_total_n"),
-            c20 = col("load_contact_n"), c21 = col("load_shear_n"), cm = col("ensemble_member");
+            c20 = col("load_contact_n"), c21 = col("load_shear_n"), cm = col("ensemble_member"),
+            cf = col("load_cell_filtered_n");
   PlotSeries cell{"load cell", {}, {}, {}, 0.1, 0.3, 0.8, false};
   PlotSeries eq23{"Eq. 23 (whole structure)", {}, {}, {}, 0.0, 0.0, 0.0, true};
   PlotSeries eq20{"Eq. 20 (contact forces)", {}, {}, {}, 0.85, 0.2, 0.2, false};
   PlotSeries eq21{"Eq. 21 (shear differences)", {}, {}, {}, 0.2, 0.65, 0.25, false};
+  // the load cell as a logger records it (case output.load_cell_filter_hz), where the run has it
+  PlotSeries logger{"load cell through the logger's low-pass", {}, {}, {}, 0.95, 0.55, 0.05, false};
   while (std::getline(in, line)) {
     const std::vector<std::string> v = split(line);
     if (static_cast<int>(v.size()) < static_cast<int>(head.size())) continue;
@@ -237,6 +240,10 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
     for (auto [s, c] : {std::pair{&cell, cl}, {&eq23, c23}, {&eq20, c20}, {&eq21, c21}}) {
       s->t.push_back(t);
       s->y.push_back(std::stod(v[c]));
+    }
+    if (cf < static_cast<int>(head.size()) && !v[cf].empty()) {
+      logger.t.push_back(t);
+      logger.y.push_back(std::stod(v[cf]));
     }
   }
   out->title = title;
@@ -263,7 +270,9 @@ std::string plot_from_results(const std::string& dir, const std::string& title, 
     // the other curves are one realisation: say which
     for (std::size_t i = 0; i + 1 < out->series.size(); ++i)
       out->series[i].label += ", first member";
+    logger.label += ", first member";
   }
+  if (!logger.t.empty()) out->series.push_back(logger);
   in_force_unit(out);
   return "";
 }

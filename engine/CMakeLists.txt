@@ -24,6 +24,7 @@ add_library(sabodem_engine
   timestep/time_step.cc
   observe/stage_profile.cc
   observe/load_evaluator.cc
+  observe/load_cell_filter.cc
   observe/element_load.cc
   observe/load_history.cc
   scene/frame_builder.cc

@@ -449,6 +449,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(o, sample_interval_s, s.output.sample_interval_s);
   TAKE(o, snapshot_interval_s, s.output.snapshot_interval_s);
   TAKE(o, checkpoint_interval_s, s.output.checkpoint_interval_s);
+  TAKE(o, load_cell_filter_hz, s.output.load_cell_filter_hz);
   if (o.vtk_frame() == v1::BED) s.output.vtk_world_frame = false;
   if (o.vtk_frame() == v1::WORLD) s.output.vtk_world_frame = true;
 
@@ -574,6 +575,7 @@ v1::Case to_proto(const CaseSettings& s) {
   o->set_sample_interval_s(s.output.sample_interval_s);
   o->set_snapshot_interval_s(s.output.snapshot_interval_s);
   o->set_checkpoint_interval_s(s.output.checkpoint_interval_s);
+  o->set_load_cell_filter_hz(s.output.load_cell_filter_hz);
   o->set_vtk_frame(s.output.vtk_world_frame ? v1::WORLD : v1::BED);
   v1::Design* d = c.mutable_design();
   d->set_internal_friction_deg(s.design.internal_friction_deg);

@@ -16,6 +16,10 @@ v1::Summary member_summary(const MemberResult& r, const RunFacts& run) {
   out.set_front_arrived(ls.front_arrived);
   out.set_peak_load_n(ls.peak_load_n);
   out.set_peak_time_s(ls.peak_time_s);
+  if (ls.has_load_cell_filtered) {
+    out.set_peak_load_cell_n(ls.peak_load_cell_n);
+    out.set_peak_load_cell_filtered_n(ls.peak_load_cell_filtered_n);
+  }
   out.set_plateau_complete(ls.plateau_complete);
   out.set_load_after_front_s(ls.windows.load_after_front_s);
   out.set_plateau_from_s(ls.windows.plateau_from_s);

@@ -88,6 +88,7 @@ const std::vector<FieldRange> kRanges = {
     {"sabodem.v1.Output.sample_interval_s", 0, 3600, kOpen, kClosed},
     {"sabodem.v1.Output.snapshot_interval_s", 0, 3600, kClosed, kClosed},
     {"sabodem.v1.Output.checkpoint_interval_s", 0, 3600, kClosed, kClosed},
+    {"sabodem.v1.Output.load_cell_filter_hz", 0, 1e4, kClosed, kClosed},
     {"sabodem.v1.Figures.load_after_front_s", 0, 3600, kOpen, kClosed},
     {"sabodem.v1.Figures.plateau_from_s", 0, 3600, kClosed, kClosed},
     {"sabodem.v1.Figures.plateau_to_s", 0, 3600, kOpen, kClosed},

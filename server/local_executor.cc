@@ -31,6 +31,7 @@ v1::LoadSample to_proto(const Sample& s, const Structure& st, std::int64_t seq, 
   out.set_load_contact_n(s.loads.contact_n);
   out.set_load_shear_n(s.loads.shear_n);
   out.set_load_cell_n(s.loads.load_cell_n);
+  if (s.loads.has_load_cell_filtered) out.set_load_cell_filtered_n(s.loads.load_cell_filtered_n);
   out.set_structure_contacts(static_cast<std::int32_t>(s.structure_contacts));
   out.set_boulders(static_cast<std::int32_t>(s.boulders));
   out.set_passed_boulders(static_cast<std::int32_t>(s.removed_downstream));

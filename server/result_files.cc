@@ -21,7 +21,7 @@ namespace sabodem::server {
 
 const char* const kLoadsCsvHeader =
     "t_s,load_total_n,load_contact_n,load_shear_n,load_cell_n,structure_contacts,boulders,"
-    "passed_boulders,kinetic_energy_j";
+    "passed_boulders,kinetic_energy_j,load_cell_filtered_n";
 const char* const kMembersCsvHeader =
     "t_s,member,name,kind,contact_n,shear_n,axial_n,max_moment_nm,max_stress_pa,utilisation";
 
@@ -42,7 +42,8 @@ std::string loads_csv(const std::vector<v1::LoadSample>& samples, bool ensemble)
     out += g(s.t_s()) + ',' + g(s.load_total_n()) + ',' + g(s.load_contact_n()) + ',' +
            g(s.load_shear_n()) + ',' + g(s.load_cell_n()) + ',' +
            std::to_string(s.structure_contacts()) + ',' + std::to_string(s.boulders()) + ',' +
-           std::to_string(s.passed_boulders()) + ',' + g(s.kinetic_energy_j());
+           std::to_string(s.passed_boulders()) + ',' + g(s.kinetic_energy_j()) + ',' +
+           (s.has_load_cell_filtered_n() ? g(s.load_cell_filtered_n()) : std::string());
     if (ensemble) out += ',' + std::to_string(s.ensemble_member());
     out += '\n';
   }

@@ -19,9 +19,12 @@ void LoadEvaluator::prepare(const Structure& st, const ConnectSprings& sp, const
       if (e < b.size()) member_weight_[m] += b.mass[e] * gravity;
   for (const Vec3& w : member_weight_) weight_ += w;
   has_support_ = has_load_cell_ = false;
+  load_cell_springs_.clear();
   for (std::size_t s = 0; s < sp.size(); ++s) {
     has_support_ |= sp.role[s] == SpringRole::kSupport;
     has_load_cell_ |= sp.role[s] == SpringRole::kLoadCell;
+    if (sp.role[s] == SpringRole::kLoadCell)
+      load_cell_springs_.push_back(static_cast<std::uint32_t>(s));
   }
   std::unordered_map<std::uint32_t, std::uint32_t> member_of;
   for (std::uint32_t m = 0; m < st.members.size(); ++m)
@@ -97,6 +100,15 @@ void LoadEvaluator::evaluate(const Structure& st, const BodyStore& b, const Conn
   out.load_cell_n = out.load_cell.dot(dir);
   out.total_n = out.support_n + out.load_cell_n;
   if (has_support_ && has_load_cell_) out.total_n -= weight_.dot(dir);
+}
+
+double LoadEvaluator::load_cell_n(const Structure& st, const ConnectSprings& sp) const {
+  // as evaluate() takes it: minus the springs' force on the structure, tared when the load cell
+  // alone carries the dam
+  Vec3 f = Vec3::Zero();
+  for (std::uint32_t s : load_cell_springs_) f -= sp.force[s];
+  if (has_load_cell_ && !has_support_) f -= weight_;
+  return f.dot(st.load_direction);
 }
 
 }  // namespace sabodem

@@ -31,6 +31,10 @@ class LoadEvaluator {
                const Vec3& gravity);
   void evaluate(const Structure& structure, const BodyStore& bodies, const ConnectSprings& springs,
                 const std::vector<Vec3>& element_contact_force, StructureLoads& out) const;
+  bool has_load_cell() const { return has_load_cell_; }
+  // The load cell's force alone (StructureLoads::load_cell_n), cheap enough for every step: the
+  // load-cell springs only.
+  double load_cell_n(const Structure& structure, const ConnectSprings& springs) const;
 
  private:
   struct Incidence {
@@ -43,6 +47,7 @@ class LoadEvaluator {
   std::vector<Vec3> member_weight_;                     // per member, world frame
   Vec3 weight_ = Vec3::Zero();                          // whole structure
   bool has_support_ = false, has_load_cell_ = false;
+  std::vector<std::uint32_t> load_cell_springs_;
 };
 
 }  // namespace sabodem

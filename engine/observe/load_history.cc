@@ -14,6 +14,9 @@ void LoadHistory::add(const Sample& s) {
   p.contact_n = s.loads.contact_n;
   p.shear_n = s.loads.shear_n;
   p.load_cell_n = s.loads.load_cell_n;
+  p.load_cell_filtered_n = s.loads.load_cell_filtered_n;
+  p.load_cell_step_peak_n = s.loads.load_cell_step_peak_n;
+  p.has_load_cell_filtered = s.loads.has_load_cell_filtered;
   p.structure_contacts = s.structure_contacts;
   points_.push_back(p);
 }
@@ -26,6 +29,12 @@ LoadSummary LoadHistory::summary(const SummaryWindows& win) const {
     if (m > out.peak_load_n) {
       out.peak_load_n = m;
       out.peak_time_s = p.t_s;
+    }
+    if (p.has_load_cell_filtered) {
+      out.has_load_cell_filtered = true;
+      out.peak_load_cell_n = std::max(out.peak_load_cell_n, p.load_cell_step_peak_n);
+      out.peak_load_cell_filtered_n =
+          std::max(out.peak_load_cell_filtered_n, p.load_cell_filtered_n);
     }
     if (!out.front_arrived && p.structure_contacts > 0) {
       out.front_arrived = true;

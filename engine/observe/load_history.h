@@ -22,6 +22,9 @@ struct LoadPoint {
   double contact_n = 0.0;  // Eq. 20 summed
   double shear_n = 0.0;    // Eq. 21 summed
   double load_cell_n = 0.0;
+  double load_cell_filtered_n = 0.0;   // the logger's channel (load_cell_filter.h)
+  double load_cell_step_peak_n = 0.0;  // the raw load cell's largest over every step so far
+  bool has_load_cell_filtered = false;
   std::size_t structure_contacts = 0;
 };
 
@@ -48,6 +51,11 @@ struct LoadSummary {
   double plateau_load_cell_n = 0.0;  // load cell
   double plateau_sd_n = 0.0;         // standard deviation of the measured load over the window
   double run_end_s = 0.0;            // the last sample's time
+  // A hung dam's load cell both ways: raw (its largest over every step, ringing and all) and
+  // through the logger's low-pass (its largest over the samples), when the run filters it.
+  bool has_load_cell_filtered = false;
+  double peak_load_cell_n = 0.0;
+  double peak_load_cell_filtered_n = 0.0;
 };
 // Plain values only: checkpoints store a finished member's summary as bytes.
 static_assert(std::is_trivially_copyable_v<LoadSummary>);

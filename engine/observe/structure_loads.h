@@ -21,12 +21,16 @@ struct MemberLoad {
 
 struct StructureLoads {
   // Horizontal load in the flow direction (the unit vector `load_direction`), newtons:
-  double total_n = 0.0;         // Eq. 23: sum of base shear S_B (support springs), or the load cell
-  double contact_n = 0.0;       // Eq. 20 summed over all elements
-  double shear_n = 0.0;         // Eq. 21 summed over all elements
-  double support_n = 0.0;       // Eq. 23 from the base supports alone
-  double load_cell_n = 0.0;     // load-cell spring force
-  Vec3 contact = Vec3::Zero();  // the full vectors, world frame
+  double total_n = 0.0;      // Eq. 23: sum of base shear S_B (support springs), or the load cell
+  double contact_n = 0.0;    // Eq. 20 summed over all elements
+  double shear_n = 0.0;      // Eq. 21 summed over all elements
+  double support_n = 0.0;    // Eq. 23 from the base supports alone
+  double load_cell_n = 0.0;  // load-cell spring force
+  // the load cell through the logger's low-pass (load_cell_filter.h), when the run has one
+  bool has_load_cell_filtered = false;
+  double load_cell_filtered_n = 0.0;
+  double load_cell_step_peak_n = 0.0;  // the raw load cell's largest over every step so far
+  Vec3 contact = Vec3::Zero();         // the full vectors, world frame
   Vec3 support = Vec3::Zero();
   Vec3 load_cell = Vec3::Zero();
   double max_utilisation = 0.0;

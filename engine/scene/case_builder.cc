@@ -303,6 +303,7 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.stability.max_overlap_fraction = c.numerics.max_overlap_fraction;
   ws.boulder_orientation = c.numerics.boulder_orientation;
   ws.threads = c.numerics.threads;
+  ws.load_cell_filter_hz = c.output.load_cell_filter_hz;
   ws.time_step.multi_rate = c.numerics.multi_rate;
   ws.time_step.inner_steps = c.numerics.inner_steps;
 

@@ -73,6 +73,9 @@ struct OutputSettings {
   // The results' VTK files: true, turned about y by the slope into the world frame (gravity -z,
   // the flume tilted down as in the laboratory); false, the engine's bed coordinates.
   bool vtk_world_frame = true;
+  // A hung dam's load cell as a logger records it: a second-order Butterworth low-pass at this
+  // cutoff, run every step (load_cell_filter.h); 0: no filtered channel.
+  double load_cell_filter_hz = 10.0;
 };
 
 // Design-guideline loads to compare against (paper Section 4.4).

@@ -88,6 +88,10 @@ Status World::prepare() {
   }
   if (!rep) return rep.error();
   report_ = *rep;
+  if (settings_.load_cell_filter_hz > 0.0 && evaluator_.has_load_cell()) {
+    if (Status s = load_cell_filter_.configure(settings_.load_cell_filter_hz, report_.dt_s); !s)
+      return s;
+  }
   bodies_.sync_angular_momentum();
   kinetic_ = 0.0;
   for (std::size_t i = 0; i < bodies_.size(); ++i) kinetic_ += bodies_.kinetic_energy(i);
@@ -192,6 +196,7 @@ void World::save_state(ArchiveWriter& w) const {
   w.put<std::uint64_t>(removed_other_);
   w.put(momentum_supplied_);
   w.put(momentum_removed_);
+  load_cell_filter_.save_state(w);
   w.tag("end");
 }
 
@@ -236,6 +241,7 @@ Status World::load_state(ArchiveReader& r) {
   if (st) st = r.get(other, "the boulders removed elsewhere");
   if (st) st = r.get(momentum_supplied_, "the momentum supplied");
   if (st) st = r.get(momentum_removed_, "the momentum removed");
+  if (st) st = load_cell_filter_.load_state(r);
   if (st) st = r.expect("end");
   if (st && !r.done())
     st = Error{ErrorCode::kInvalidArgument, "checkpoint: bytes after the end", "checkpoint"};
@@ -425,6 +431,9 @@ Status World::step() {
   {
     StageProfile::Scope scope(profile_, Stage::kObserve);
     if (Status s = check_stability(is); !s) return s;
+    // the logger's channel sees every step (a sampled ringing would alias)
+    if (load_cell_filter_.enabled())
+      load_cell_filter_.update(evaluator_.load_cell_n(structure_, springs_));
   }
   return {};
 }
@@ -479,6 +488,9 @@ Sample World::sample() const {
   if (!structure_.empty()) {
     s.has_loads = true;
     evaluator_.evaluate(structure_, bodies_, springs_, contact_loads_.element, s.loads);
+    s.loads.has_load_cell_filtered = load_cell_filter_.enabled();
+    s.loads.load_cell_filtered_n = load_cell_filter_.value();
+    s.loads.load_cell_step_peak_n = load_cell_filter_.input_peak();
   }
   return s;
 }

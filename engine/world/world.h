@@ -26,6 +26,7 @@
 #include "engine/contact/pair_partition.h"
 #include "engine/integrate/integrator.h"
 #include "engine/narrow_phase/joint_table.h"
+#include "engine/observe/load_cell_filter.h"
 #include "engine/observe/load_evaluator.h"
 #include "engine/observe/observer.h"
 #include "engine/observe/stage_profile.h"
@@ -75,6 +76,9 @@ struct WorldSettings {
   // leaving through hi.x counts as "downstream".
   bool remove_outside = false;
   Aabb domain;
+  // The load cell as a logger records it (load_cell_filter.h): a low-pass at this cutoff run
+  // every step on the load-cell force of a hung dam; 0, or no load cell: none.
+  double load_cell_filter_hz = 0.0;
 };
 
 struct RunOptions {
@@ -184,6 +188,7 @@ class World {
 
   JointTable joints_;
   LoadEvaluator evaluator_;
+  LoadCellFilter load_cell_filter_;
   NeighbourGrid grid_;
   ContactCache cache_;
   PairPartition partition_;

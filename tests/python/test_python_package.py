@@ -141,7 +141,7 @@ class PythonPackage(unittest.TestCase):
         self.assertEqual(list(df.columns),
                          ["seq", "t_s", "load_total_n", "load_contact_n", "load_shear_n",
                           "load_cell_n", "structure_contacts", "boulders", "passed_boulders",
-                          "kinetic_energy_j", "ensemble_member"])
+                          "kinetic_energy_j", "ensemble_member", "load_cell_filtered_n"])
         self.assertEqual(df["seq"].tolist(), list(range(n)))
         self.assertEqual(df["load_cell_n"].tolist(), [s.load_cell_n for s in samples])
         self.assertEqual(df["t_s"].tolist(), [s.t_s for s in samples])

@@ -126,6 +126,7 @@ class LoadSample:
     kinetic_energy_j: float
     ensemble_member: int
     members: Tuple[MemberSample, ...] = ()
+    load_cell_filtered_n: Optional[float] = None  #: the load cell through the logger's low-pass
 
     @classmethod
     def from_pb(cls, s) -> "LoadSample":
@@ -133,7 +134,8 @@ class LoadSample:
                    s.structure_contacts, s.boulders, s.passed_boulders, s.kinetic_energy_j,
                    s.ensemble_member,
                    tuple(MemberSample(m.member, m.contact_n, m.shear_n, m.axial_n, m.max_moment_nm,
-                                      m.max_stress_pa, m.utilisation) for m in s.members))
+                                      m.max_stress_pa, m.utilisation) for m in s.members),
+                   s.load_cell_filtered_n if s.HasField("load_cell_filtered_n") else None)
 
 
 #: The columns of :meth:`Job.loads`: every scalar field of LoadSample, in the proto's order.
@@ -477,15 +479,18 @@ class Job:
         DataFrame, one row per sample: the columns of :data:`LOAD_COLUMNS` (``seq``, ``t_s``,
         ``load_total_n`` (Eq. 23), ``load_contact_n`` (Eq. 20), ``load_shear_n`` (Eq. 21),
         ``load_cell_n``, ``structure_contacts``, ``boulders``, ``passed_boulders``,
-        ``kinetic_energy_j``, ``ensemble_member``)."""
+        ``kinetic_energy_j``, ``ensemble_member``, ``load_cell_filtered_n``: the load cell through
+        the logger's low-pass, NaN without one)."""
         import numpy as np
         import pandas as pd
         fields = [pb.LoadSample.DESCRIPTOR.fields_by_name[n] for n in LOAD_COLUMNS]
         cols: Dict[str, list] = {n: [] for n in LOAD_COLUMNS}
         for batch in self._client._load_batches(self.id, 0, False, follow=False, max_batch=1000):
             for s in batch.samples:
-                for n in LOAD_COLUMNS:
-                    cols[n].append(getattr(s, n))
+                for n, f in zip(LOAD_COLUMNS, fields):
+                    # an optional field the sample lacks (no filtered load cell) is NaN, not 0
+                    absent = f.has_presence and not s.HasField(n)
+                    cols[n].append(float("nan") if absent else getattr(s, n))
         dtype = {n: (np.float64 if f.cpp_type == f.CPPTYPE_DOUBLE else np.int64)
                  for n, f in zip(LOAD_COLUMNS, fields)}
         return pd.DataFrame({n: np.asarray(cols[n], dtype=dtype[n]) for n in LOAD_COLUMNS})

@@ -153,8 +153,13 @@ if(SABODEM_BUILD_SERVER)
   target_include_directories(flume_validation PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(flume_validation PRIVATE ${SABODEM_WARNINGS})
   target_compile_definitions(flume_validation PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_test(NAME validation.paper_flume_case COMMAND flume_validation)
-  set_tests_properties(validation.paper_flume_case PROPERTIES LABELS validation TIMEOUT 3600)
+  add_test(NAME validation.paper_flume_case COMMAND flume_validation
+    --gtest_filter=Validation.PaperFlumeCaseEnsembleMatchesTheExperiment)
+  # the trends of issue 16: 15 deg against 11.4 deg, half the boulders; 3 seeds each, ~7 min
+  add_test(NAME validation.trends COMMAND flume_validation
+    --gtest_filter=Validation.SteeperFlumeLoadsMoreAndEarlierHalfTheSupplyLoadsLess)
+  set_tests_properties(validation.paper_flume_case validation.trends PROPERTIES
+    LABELS validation TIMEOUT 3600)
 endif()
 
 if(SABODEM_FUZZ)

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -168,16 +169,17 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
     const Balance& b = r.plateau_balance;
     const double residual = b.gravity + b.buoyancy + b.drag - b.bed - b.walls - b.back - b.dam;
     std::printf(
-        "member %d (seed %llu): front %.3f s; front + 1 s %.2f N; peak %.2f N at %.3f s; plateau "
+        "member %d (seed %llu): front %.3f s; front + 1 s %.2f N; peak %.2f N at %.3f s (load "
+        "cell over every step %.2f N, through the logger's low-pass %.2f N); plateau "
         "%.2f N (Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f); %lld steps in %.0f s\n"
         "  force balance along the flume, plateau mean [N]: gravity %.1f, buoyancy %.1f, drag "
         "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
         "(Eq. 20) %.1f | residual %.1f, momentum change %.1f\n",
         m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
-        s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s, s.plateau_load_n,
-        s.plateau_contact_n, s.plateau_shear_n, s.plateau_total_n, s.plateau_load_cell_n, r.steps,
-        r.wall_s, b.gravity, b.buoyancy, b.drag, b.drag_captured, b.bed, b.walls, b.back, b.dam,
-        residual, b.inertia);
+        s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s, s.peak_load_cell_n,
+        s.peak_load_cell_filtered_n, s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n,
+        s.plateau_total_n, s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag,
+        b.drag_captured, b.bed, b.walls, b.back, b.dam, residual, b.inertia);
     EXPECT_TRUE(s.front_arrived) << "member " << m;
     EXPECT_TRUE(s.plateau_complete) << "member " << m << ": output.end_time_s < front + 5 s";
     // the balance closes: what pushes minus what holds is the momentum change (the fed supply's
@@ -203,6 +205,81 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
   EXPECT_NEAR(mean_of(plateau), 45.0, 0.15 * 45.0);
   EXPECT_NEAR(mean_of(plateau) / design, 1.3, 0.2);
   EXPECT_NEAR(design, 34.0, 0.1 * 34.0);  // the paper's 34 N, our stated C_e convention
+}
+
+// The paper's case, seeds 1..n (SABODEM_TREND_MEMBERS, default 3), with `change` applied; the
+// members side by side, one thread each.
+std::vector<MemberResult> ensemble_of(const std::function<void(CaseSettings&)>& change) {
+  auto text = server::read_file(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40.json");
+  EXPECT_TRUE(text.ok());
+  auto proto = server::parse_case_json(text.ok() ? *text : std::string("{}"));
+  EXPECT_TRUE(proto.ok());
+  CaseSettings settings;
+  const auto violations = server::validate(*proto, &settings);
+  EXPECT_TRUE(violations.empty());
+  change(settings);
+  int members = 3;
+  if (const char* env = std::getenv("SABODEM_TREND_MEMBERS")) members = std::max(1, std::atoi(env));
+  const int jobs = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  std::vector<MemberResult> results(static_cast<std::size_t>(members));
+  for (int first = 0; first < members; first += jobs) {
+    std::vector<std::thread> pool;
+    for (int m = first; m < std::min(members, first + jobs); ++m) {
+      CaseSettings s = settings;
+      s.seed = 1 + static_cast<std::uint64_t>(m);
+      s.numerics.threads = 1;
+      pool.emplace_back([&results, m, s] { results[static_cast<std::size_t>(m)] = run_member(s); });
+    }
+    for (std::thread& t : pool) t.join();
+  }
+  return results;
+}
+
+struct Trend {
+  double front = 0, front_sd = 0, plateau = 0, plateau_sd = 0;
+  std::size_t n = 0;
+};
+
+// The standard error of the difference of two means.
+double se_of_difference(double sd_a, std::size_t n_a, double sd_b, std::size_t n_b) {
+  return std::sqrt(sd_a * sd_a / static_cast<double>(n_a) + sd_b * sd_b / static_cast<double>(n_b));
+}
+
+Trend trend_of(const char* name, const std::vector<MemberResult>& rs) {
+  std::vector<double> front, plateau;
+  for (const MemberResult& r : rs) {
+    EXPECT_TRUE(r.error.empty()) << name << ": " << r.error;
+    EXPECT_TRUE(r.summary.front_arrived) << name;
+    front.push_back(r.summary.front_arrival_s);
+    plateau.push_back(r.summary.plateau_load_n);
+  }
+  const Trend t{mean_of(front), sd_of(front), mean_of(plateau), sd_of(plateau), rs.size()};
+  std::printf("%-28s front %.3f +- %.3f s, plateau %.1f +- %.1f N (%zu seeds)\n", name, t.front,
+              t.front_sd, t.plateau, t.plateau_sd, rs.size());
+  return t;
+}
+
+// Issue 16's trend checks: the same flume at 15 deg loads the dam more and reaches it earlier
+// than at 11.4 deg, each by more than two standard errors of the difference (a plateau's seed
+// spread is 4-14 N: docs/validation.md); half the boulders load it less - the direction only:
+// on 2026-12-21 three seeds gave 40.7 against 42.0 N, a difference well inside its standard
+// error of 8 N, because the plateau is set by the deposit the first few hundred boulders build
+// at the dam and the later ones stop upstream of it (docs/validation.md, "Trends").
+TEST(Validation, SteeperFlumeLoadsMoreAndEarlierHalfTheSupplyLoadsLess) {
+  const Trend base = trend_of("paper's case (11.4 deg)", ensemble_of([](CaseSettings&) {}));
+  const Trend steep =
+      trend_of("15 deg", ensemble_of([](CaseSettings& s) { s.flume.slope_deg = 15.0; }));
+  const Trend half = trend_of("half the boulders (500)",
+                              ensemble_of([](CaseSettings& s) { s.boulders.count /= 2; }));
+  EXPECT_GT(steep.plateau - base.plateau,
+            2.0 * se_of_difference(steep.plateau_sd, steep.n, base.plateau_sd, base.n));
+  EXPECT_GT(base.front - steep.front,
+            2.0 * se_of_difference(steep.front_sd, steep.n, base.front_sd, base.n));
+  EXPECT_LT(half.plateau, base.plateau);
+  std::printf(
+      "15 deg: plateau %+.1f N, front %+.3f s; half the boulders: plateau %+.1f N (SE %.1f)\n",
+      steep.plateau - base.plateau, steep.front - base.front, half.plateau - base.plateau,
+      se_of_difference(half.plateau_sd, half.n, base.plateau_sd, base.n));
 }
 
 }  // namespace

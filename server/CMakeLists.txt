@@ -21,6 +21,7 @@ add_custom_command(OUTPUT ${SABODEM_DASHBOARD_CC}
 add_library(sabodem_server_lib
   case_mapping.cc
   field_ranges.cc
+  member_copier.cc
   record_log.cc
   job_store.cc
   job_checkpoint.cc

@@ -1,9 +1,5 @@
 #include "server/job_manager.h"
 
-#if defined(__linux__)
-#include <sched.h>
-#endif
-
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
@@ -15,6 +11,7 @@
 #include "engine/core/version.h"
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
+#include "engine/world/worker_team.h"
 #include "server/case_mapping.h"
 #include "server/ensemble_summary.h"
 #include "server/job_checkpoint.h"
@@ -587,17 +584,7 @@ void JobManager::finish(const std::shared_ptr<JobEntry>& e, v1::JobState state,
 }
 
 int JobManager::core_budget() const {
-  int cores = limits_.cores;
-  if (cores <= 0) {
-#if defined(__linux__)
-    cpu_set_t set;
-    cores = sched_getaffinity(0, sizeof(set), &set) == 0
-                ? CPU_COUNT(&set)
-                : static_cast<int>(std::thread::hardware_concurrency());
-#else
-    cores = static_cast<int>(std::thread::hardware_concurrency());
-#endif
-  }
+  const int cores = limits_.cores > 0 ? limits_.cores : WorkerTeam::cores_available();
   return std::max(1, cores / std::max(1, workers_));
 }
 

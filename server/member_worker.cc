@@ -4,8 +4,7 @@
 
 #include <csignal>
 #include <filesystem>
-#include <thread>
-
+#include "engine/world/worker_team.h"
 #include "server/case_mapping.h"
 #include "server/job_manager.h"
 #include "server/local_executor.h"
@@ -14,6 +13,8 @@
 namespace sabodem::server {
 namespace {
 
+// The signal handler's way to the one member this process runs (a worker runs exactly one, so a
+// global is the whole of its state; set before the handler is installed, cleared after the run).
 std::atomic<bool> g_stop{false};
 JobEntry* g_entry = nullptr;
 
@@ -78,8 +79,8 @@ int run_member_worker(const MemberWorkerOptions& o) {
   job.entry = e;
   job.case_text = *text;
   job.members = members;
-  job.threads = o.threads > 0 ? o.threads
-                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // the cores Slurm gave the task (its affinity mask), as the local executor's core budget
+  job.threads = o.threads > 0 ? o.threads : WorkerTeam::cores_available();
   job.limits = &limits;
   job.stopping = &g_stop;
   MembersOutcome ran = LocalExecutor::run_members(job, o.member, o.member + 1);

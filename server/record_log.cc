@@ -41,6 +41,32 @@ bool read_exact(int fd, void* buf, std::size_t n, std::uint64_t off) {
   return true;
 }
 
+// A whole record at `off` of a file of `file_size` bytes: its length (its payload left in `buf`),
+// or -1 with why not.
+std::int64_t whole_record_at(int fd, std::uint64_t off, std::uint64_t file_size,
+                             std::uint64_t max_len, std::string& buf, const char** why) {
+  std::uint32_t head[2];
+  if (off + 8 > file_size || !read_exact(fd, head, 8, off)) {
+    *why = "a header cut off by the end of the file";
+    return -1;
+  }
+  const std::uint64_t len = head[0];
+  if (len > max_len || off + 8 + len > file_size) {
+    *why = "a length past the end of the file";
+    return -1;
+  }
+  buf.resize(len);
+  if (len > 0 && !read_exact(fd, buf.data(), len, off + 8)) {
+    *why = "a read error";
+    return -1;
+  }
+  if (crc32(buf.data(), len) != head[1]) {
+    *why = "a checksum mismatch";
+    return -1;
+  }
+  return static_cast<std::int64_t>(len);
+}
+
 }  // namespace
 
 std::uint32_t crc32(const void* data, std::size_t n) {
@@ -85,28 +111,8 @@ Status RecordLog::open(const std::string& path, bool writable) {
   const auto file_size = static_cast<std::uint64_t>(st.st_size);
   std::string buf;
   std::uint64_t largest = 0;
-  // A whole record at `off`: its length, or -1 with why not.
-  auto record_at = [&](std::uint64_t off, std::uint64_t max_len, const char** why) -> std::int64_t {
-    std::uint32_t head[2];
-    if (off + 8 > file_size || !read_exact(fd_, head, 8, off)) {
-      *why = "a header cut off by the end of the file";
-      return -1;
-    }
-    const std::uint64_t len = head[0];
-    if (len > max_len || off + 8 + len > file_size) {
-      *why = "a length past the end of the file";
-      return -1;
-    }
-    buf.resize(len);
-    if (len > 0 && !read_exact(fd_, buf.data(), len, off + 8)) {
-      *why = "a read error";
-      return -1;
-    }
-    if (crc32(buf.data(), len) != head[1]) {
-      *why = "a checksum mismatch";
-      return -1;
-    }
-    return static_cast<std::int64_t>(len);
+  auto record_at = [&](std::uint64_t off, std::uint64_t max_len, const char** why) {
+    return whole_record_at(fd_, off, file_size, max_len, buf, why);
   };
   std::uint64_t off = 0;
   while (off < file_size) {
@@ -162,6 +168,44 @@ Status RecordLog::open(const std::string& path, bool writable) {
     off = next;
   }
   end_ = off;
+  return {};
+}
+
+Status RecordLog::follow(const std::string& path) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    path_ = path;
+    offsets_.clear();
+    damage_.clear();
+    end_ = 0;
+  }
+  return refresh();
+}
+
+Status RecordLog::refresh() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (fd_ < 0) {
+    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) return errno == ENOENT ? Status{} : io_error("cannot open", path_);
+  }
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) return io_error("cannot stat", path_);
+  const auto file_size = static_cast<std::uint64_t>(st.st_size);
+  std::string buf;
+  const char* why = "";
+  // a stretch open() took for damage at the end may have been a record being written
+  if (!damage_.empty() && damage_.back().offset + damage_.back().bytes == end_) {
+    end_ = damage_.back().offset;
+    damage_.pop_back();
+  }
+  while (end_ < file_size) {
+    const std::int64_t len = whole_record_at(fd_, end_, file_size, 1u << 30, buf, &why);
+    if (len < 0) break;
+    offsets_.push_back(end_);
+    end_ += 8 + static_cast<std::uint64_t>(len);
+  }
   return {};
 }
 

@@ -33,6 +33,13 @@ class RecordLog {
   // Opens (creating if needed) and indexes the log. Writable: a torn last record is cut off.
   // Read-only: the file is never changed; a missing file is an empty log.
   Status open(const std::string& path, bool writable);
+  // A reader of a log another process appends to. follow() indexes it from its start (a missing
+  // file is an empty log, opened once it exists); refresh() indexes the records written since,
+  // reading only past the last one it knows, so that following a log costs its new bytes, not a
+  // rescan. Both stop at the first record that is not whole (being written, or damaged: open()
+  // reads past damage once the writer has finished).
+  Status follow(const std::string& path);
+  Status refresh();
   const std::vector<LogDamage>& damage() const { return damage_; }
   Status append(const std::string& payload);  // write(2) now; durable on the next sync()
   Status sync();                              // fdatasync

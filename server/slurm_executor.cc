@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "server/job_manager.h"
+#include "server/member_copier.h"
 #include "server/member_worker.h"
 #include "server/record_log.h"
 #include "server/subprocess.h"
@@ -35,11 +36,6 @@ std::string trimmed(std::string s) {
 std::string first_line(const std::string& s) {
   return trimmed(s.substr(0, s.find('\n')));
 }
-
-// What Slurm says of each task of an array: task id (4711_0) -> state, reason.
-struct TaskState {
-  std::string state, reason;
-};
 
 // Where one member stands, as its files say.
 struct MemberFiles {
@@ -92,59 +88,156 @@ bool SlurmExecutor::runs_on_without_server(const v1::Job& job) const {
   return job.executor().name() == "slurm" && !job.executor().batch_job_id().empty();
 }
 
+static MembersOutcome failed_outcome(v1::JobState state, std::string error) {
+  MembersOutcome out;
+  out.state = state;
+  out.error = std::move(error);
+  return out;
+}
+
+Result<std::string> SlurmExecutor::submit_array(JobEntry& e, int members) const {
+  const std::string id = e.job.id();
+  const std::string dir = e.files->dir();
+  std::error_code ec;
+  std::filesystem::remove_all(dir + "/members", ec);  // another executor's attempt
+  for (auto log : {e.files->loads_writer(), e.files->snapshots_writer()})
+    if (Status s = log->truncate(0); !s) return s.error();
+  for (int k = 0; k < members; ++k) std::filesystem::create_directories(member_dir(dir, k), ec);
+  if (ec) return Error{ErrorCode::kIo, "cannot create " + dir + "/members: " + ec.message(), ""};
+  const std::string script_path = dir + "/member.sbatch";
+  const std::string script = "#!/bin/sh\n# one ensemble member of sabodem job " + id +
+                             " (written by sabodem-server)\nexec " + shell_word(o_.worker) +
+                             " --run-member " + shell_word(dir) +
+                             " --member \"$SLURM_ARRAY_TASK_ID\" --threads " +
+                             std::to_string(std::max(1, o_.cpus_per_task)) + "\n";
+  if (Status s = write_file_atomic(script_path, script); !s) return s.error();
+  std::vector<std::string> argv = {command("sbatch"),
+                                   "--parsable",
+                                   "--array=0-" + std::to_string(members - 1),
+                                   "--job-name=sabodem-" + id,
+                                   "--output=" + dir + "/members/%a/slurm.out",
+                                   "--chdir=" + dir,
+                                   "--cpus-per-task=" + std::to_string(o_.cpus_per_task)};
+  if (!o_.partition.empty()) argv.push_back("--partition=" + o_.partition);
+  if (!o_.account.empty()) argv.push_back("--account=" + o_.account);
+  if (!o_.time.empty()) argv.push_back("--time=" + o_.time);
+  for (const std::string& a : o_.extra_args) argv.push_back(a);
+  argv.push_back(script_path);
+  auto r = run_process(argv);
+  if (!r) return Error{ErrorCode::kInternal, "sbatch: " + r.error().message, ""};
+  if (r->exit_code != 0)
+    return Error{
+        ErrorCode::kInternal,
+        "sbatch refused the job (exit " + std::to_string(r->exit_code) + "): " + first_line(r->err),
+        ""};
+  std::string batch = first_line(r->out);
+  batch = batch.substr(0, batch.find(';'));  // "4711;cluster" on a multi-cluster setup
+  if (batch.empty()) return Error{ErrorCode::kInternal, "sbatch printed no job id: " + r->out, ""};
+  return batch;
+}
+
+SlurmExecutor::TaskBoard SlurmExecutor::read_tasks(const std::string& batch) {
+  std::lock_guard<std::mutex> lock(queue_mu_);
+  // one squeue for every array this server follows, at most twice a poll: 64 followed jobs cost
+  // slurmctld one query, not 64
+  const auto now = std::chrono::steady_clock::now();
+  const bool fresh = queue_.queried && queue_.batches.count(batch) > 0 &&
+                     now - queue_at_ < std::chrono::duration<double>(0.5 * o_.poll_s);
+  if (!fresh) {
+    std::string ids;
+    for (const auto& [b, n] : followed_) ids += (ids.empty() ? "" : ",") + b;
+    if (followed_.count(batch) == 0) ids += (ids.empty() ? "" : ",") + batch;
+    TaskBoard board;
+    auto q = run_process(
+        {command("squeue"), "-h", "-r", "--states=all", "-j", ids, "-o", "%i|%T|%r"}, 30.0);
+    board.queried = q && q->exit_code == 0;
+    if (board.queried) {
+      std::istringstream in(q->out);
+      std::string line;
+      while (std::getline(in, line)) {
+        const auto a = line.find('|'), b = line.find('|', a + 1);
+        if (a == std::string::npos || b == std::string::npos) continue;
+        board.tasks[trimmed(line.substr(0, a))] = {trimmed(line.substr(a + 1, b - a - 1)),
+                                                   trimmed(line.substr(b + 1))};
+      }
+      for (const auto& [b, n] : followed_) board.batches.insert(b);
+      board.batches.insert(batch);
+    } else {
+      board.error = q ? first_line(q->err) : std::string(q.error().message);
+    }
+    queue_ = std::move(board);
+    queue_at_ = now;
+  }
+  return queue_;
+}
+
+void SlurmExecutor::follow(const std::string& batch, int delta) {
+  std::lock_guard<std::mutex> lock(queue_mu_);
+  if ((followed_[batch] += delta) <= 0) followed_.erase(batch);
+}
+
+namespace {
+
+// Where one member stands, as its files and Slurm say.
+struct MemberState {
+  bool finished = false;  // member.bin written: it ran to its end, its logs are whole
+  bool failed = false;    // error.txt, or Slurm ended it without a result
+  int unknown_polls = 0;  // polls Slurm called it ended (or forgot it) with neither file there
+  std::string error;
+};
+
+// Member k's state from its files and Slurm's word for task `task`; true when it changed.
+bool update_member(MemberState& f, int k, const std::string& md, const std::string& task,
+                   const SlurmExecutor::TaskBoard& board, double poll_s) {
+  if (f.finished || f.failed) return false;
+  if (std::filesystem::exists(md + "/member.bin")) return f.finished = true;
+  auto it = board.tasks.find(task);
+  const bool ended = it != board.tasks.end() && slurm_state_final(it->second.state);
+  if (auto err = read_file(md + "/error.txt"); err && ended) {
+    f.error = "member " + std::to_string(k) + " (Slurm task " + task + ", " + it->second.state +
+              "): " + first_line(*err);
+    return f.failed = true;
+  }
+  if (ended) {
+    // ended by Slurm (scancel, time limit, node failure, preemption) before the worker wrote
+    // either file: give it a moment to have been writing member.bin
+    if (++f.unknown_polls < 2) return false;
+    f.error = "member " + std::to_string(k) + ": Slurm task " + task + " ended " +
+              it->second.state +
+              (it->second.reason.empty() || it->second.reason == "None"
+                   ? std::string()
+                   : " (" + it->second.reason + ")") +
+              " without a result";
+    return f.failed = true;
+  }
+  if (board.queried && it == board.tasks.end()) {
+    // Slurm no longer knows the task and it left nothing: after a minute, it is lost
+    if (++f.unknown_polls * poll_s < 60.0) return false;
+    f.error = "member " + std::to_string(k) + ": Slurm no longer knows task " + task +
+              " and it left no result";
+    return f.failed = true;
+  }
+  f.unknown_polls = 0;
+  return false;
+}
+
+}  // namespace
+
 MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
   JobEntry& e = *job.entry;
   const std::string id = e.job.id();
   const std::string dir = e.files->dir();
   const int members = job.members;
-  auto ended = [](v1::JobState state, std::string error) {
-    MembersOutcome out;
-    out.state = state;
-    out.error = std::move(error);
-    return out;
-  };
   std::string batch;
   {
     std::lock_guard<std::mutex> lock(e.mu);
     if (e.job.executor().name() == "slurm") batch = e.job.executor().batch_job_id();
   }
 
-  // ---- submit the array (unless the job's tasks were submitted before the server restarted) --
   if (batch.empty()) {
-    std::error_code ec;
-    std::filesystem::remove_all(dir + "/members", ec);  // another executor's attempt
-    for (auto log : {e.files->loads_writer(), e.files->snapshots_writer()})
-      if (Status s = log->truncate(0); !s) return ended(v1::FAILED, s.error().to_string());
-    for (int k = 0; k < members; ++k) std::filesystem::create_directories(member_dir(dir, k), ec);
-    if (ec) return ended(v1::FAILED, "cannot create " + dir + "/members: " + ec.message());
-    const std::string script_path = dir + "/member.sbatch";
-    std::string script = "#!/bin/sh\n# one ensemble member of sabodem job " + id +
-                         " (written by sabodem-server)\nexec " + shell_word(o_.worker) +
-                         " --run-member " + shell_word(dir) +
-                         " --member \"$SLURM_ARRAY_TASK_ID\" --threads " +
-                         std::to_string(std::max(1, o_.cpus_per_task)) + "\n";
-    if (Status s = write_file_atomic(script_path, script); !s)
-      return ended(v1::FAILED, s.error().to_string());
-    std::vector<std::string> argv = {command("sbatch"),
-                                     "--parsable",
-                                     "--array=0-" + std::to_string(members - 1),
-                                     "--job-name=sabodem-" + id,
-                                     "--output=" + dir + "/members/%a/slurm.out",
-                                     "--chdir=" + dir,
-                                     "--cpus-per-task=" + std::to_string(o_.cpus_per_task)};
-    if (!o_.partition.empty()) argv.push_back("--partition=" + o_.partition);
-    if (!o_.account.empty()) argv.push_back("--account=" + o_.account);
-    if (!o_.time.empty()) argv.push_back("--time=" + o_.time);
-    for (const std::string& a : o_.extra_args) argv.push_back(a);
-    argv.push_back(script_path);
-    auto r = run_process(argv);
-    if (!r) return ended(v1::FAILED, "sbatch: " + r.error().message);
-    if (r->exit_code != 0)
-      return ended(v1::FAILED, "sbatch refused the job (exit " + std::to_string(r->exit_code) +
-                                   "): " + first_line(r->err));
-    batch = first_line(r->out);
-    batch = batch.substr(0, batch.find(';'));  // "4711;cluster" on a multi-cluster setup
-    if (batch.empty()) return ended(v1::FAILED, "sbatch printed no job id: " + r->out);
+    auto submitted = submit_array(e, members);
+    if (!submitted) return failed_outcome(v1::FAILED, submitted.error().message);
+    batch = *submitted;
     std::lock_guard<std::mutex> lock(e.mu);
     v1::ExecutorRun* x = e.job.mutable_executor();
     x->set_name("slurm");
@@ -166,38 +259,26 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
   } else {
     spdlog::info("job {}: following its Slurm job array {} again", id, batch);
   }
+  follow(batch, +1);
+  struct Unfollow {
+    SlurmExecutor* x;
+    const std::string& b;
+    ~Unfollow() { x->follow(b, -1); }
+  } unfollow{this, batch};
 
   // ---- follow the tasks: Slurm's states, the members' files, their records into the job's ----
   const std::shared_ptr<RecordLog> loads = e.files->loads_writer();
   const std::shared_ptr<RecordLog> snaps = e.files->snapshots_writer();
-  std::vector<MemberFiles> files(static_cast<std::size_t>(members));
-  std::vector<int> unknown_polls(static_cast<std::size_t>(members), 0);
-  // records copied: members before `copy_member` wholly, `copied` of it
-  int copy_member = 0;
-  std::size_t copied = 0, snaps_copied = snaps->size();
-  bool positioned = false;
+  MemberCopier copier(dir, members, loads, snaps);
+  std::vector<MemberState> states(static_cast<std::size_t>(members));
   int settle_polls = 0;  // polls since every member ended, waiting for Slurm to say so
-  double last_t = 0.0;
   const double end_time = e.settings.output.end_time_s;
-
-  auto open_log = [&](int k, const char* name) -> Result<std::shared_ptr<RecordLog>> {
-    auto log = std::make_shared<RecordLog>();
-    if (Status s = log->open(member_dir(dir, k) + "/" + name, false); !s) return s.error();
-    return log;
-  };
-  // the whole records of a log another process may be writing (a torn last record is not
-  // damage yet: it is being written)
-  auto whole = [](const RecordLog& l, bool finished) {
-    if (finished || l.damage().empty()) return l.size();
-    return std::min(l.size(), l.damage().front().first_record);
-  };
-
   for (;;) {
     if (e.cancel) {
       if (job.stopping->load()) {
-        MembersOutcome out =
-            ended(v1::INTERRUPTED, "the server stopped; the job's Slurm tasks (array " + batch +
-                                       ") run on and the server follows them again when it starts");
+        MembersOutcome out = failed_outcome(
+            v1::INTERRUPTED, "the server stopped; the job's Slurm tasks (array " + batch +
+                                 ") run on and the server follows them again when it starts");
         out.resume_on_start = true;
         return out;
       }
@@ -205,162 +286,56 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
       if (!r || r->exit_code != 0)
         spdlog::warn("job {}: scancel {}: {}", id, batch,
                      r ? first_line(r->err) : r.error().message);
-      return ended(v1::CANCELLED, "cancelled (scancel " + batch + ")");
+      return failed_outcome(v1::CANCELLED, "cancelled (scancel " + batch + ")");
     }
 
-    // Slurm's view of every task of the array (squeue keeps ended tasks for MinJobAge)
-    std::map<std::string, TaskState> slurm;
-    auto q = run_process(
-        {command("squeue"), "-h", "-r", "--states=all", "-j", batch, "-o", "%i|%T|%r"}, 30.0);
-    const bool queried = q && q->exit_code == 0;
-    if (queried) {
-      std::istringstream in(q->out);
-      std::string line;
-      while (std::getline(in, line)) {
-        const auto a = line.find('|'), b = line.find('|', a + 1);
-        if (a == std::string::npos || b == std::string::npos) continue;
-        slurm[trimmed(line.substr(0, a))] = {trimmed(line.substr(a + 1, b - a - 1)),
-                                             trimmed(line.substr(b + 1))};
-      }
-    } else {
-      spdlog::warn("job {}: squeue: {}", id,
-                   q ? first_line(q->err) : std::string(q.error().message));
-    }
-
-    // each member: ran (member.bin), failed (error.txt, or Slurm ended it without either)
+    const TaskBoard board = read_tasks(batch);
+    if (!board.queried) spdlog::warn("job {}: squeue: {}", id, board.error);
     bool changed = false;
-    for (int k = 0; k < members; ++k) {
-      MemberFiles& f = files[static_cast<std::size_t>(k)];
-      if (f.finished || f.failed) continue;
-      const std::string md = member_dir(dir, k);
-      const std::string task = batch + "_" + std::to_string(k);
-      if (std::filesystem::exists(md + "/member.bin")) {
-        f.finished = changed = true;
-        continue;
-      }
-      auto it = slurm.find(task);
-      if (auto err = read_file(md + "/error.txt");
-          err && it != slurm.end() && slurm_state_final(it->second.state)) {
-        f.failed = changed = true;
-        f.error = "member " + std::to_string(k) + " (Slurm task " + task + ", " + it->second.state +
-                  "): " + first_line(*err);
-      } else if (it != slurm.end() && slurm_state_final(it->second.state)) {
-        // ended by Slurm (scancel, time limit, node failure, preemption) before the worker
-        // wrote either file: give it a moment to have been writing member.bin
-        if (++unknown_polls[static_cast<std::size_t>(k)] >= 2) {
-          f.failed = changed = true;
-          f.error = "member " + std::to_string(k) + ": Slurm task " + task + " ended " +
-                    it->second.state +
-                    (it->second.reason.empty() || it->second.reason == "None"
-                         ? std::string()
-                         : " (" + it->second.reason + ")") +
-                    " without a result";
-        }
-      } else if (queried && it == slurm.end()) {
-        // Slurm no longer knows the task and it left nothing: after a minute, it is lost
-        if (++unknown_polls[static_cast<std::size_t>(k)] * o_.poll_s >= 60.0) {
-          f.failed = changed = true;
-          f.error = "member " + std::to_string(k) + ": Slurm no longer knows task " + task +
-                    " and it left no result";
-        }
-      } else {
-        unknown_polls[static_cast<std::size_t>(k)] = 0;
-      }
-    }
-
-    // ---- records into the job's logs, member after member ----
-    if (!positioned) {
-      // after a restart the job's logs hold what was copied before: members wholly, one part
-      std::size_t left = loads->size();
-      while (copy_member < members) {
-        auto l = open_log(copy_member, "loads.log");
-        const std::size_t n = l ? (*l)->size() : 0;
-        if (!files[static_cast<std::size_t>(copy_member)].finished || left < n) break;
-        left -= n;
-        ++copy_member;
-      }
-      copied = left;
-      positioned = true;
-    }
-    while (copy_member < members) {
-      const MemberFiles& f = files[static_cast<std::size_t>(copy_member)];
-      auto l = open_log(copy_member, "loads.log");
-      if (!l) break;
-      const std::size_t n = whole(**l, f.finished);
-      bool bad = false;
-      while (copied < n) {
-        auto batch_records = (*l)->read(copied, 256);
-        if (!batch_records || batch_records->empty()) break;
-        for (const std::string& rec : *batch_records) {
-          v1::LoadSample s;
-          if (!s.ParseFromString(rec)) {
-            bad = true;
-            break;
-          }
-          s.set_seq(static_cast<std::int64_t>(loads->size()));  // the job's own sequence
-          last_t = s.t_s();
-          if (Status st = loads->append(s.SerializeAsString()); !st)
-            return ended(v1::FAILED, "loads.log: " + st.error().to_string());
-          ++copied;
-          changed = true;
-        }
-        if (bad) break;
-      }
-      if (bad)
-        return ended(v1::FAILED, "member " + std::to_string(copy_member) +
-                                     ": a record of its loads.log is not a load sample");
-      if (!f.finished || copied < n) break;
-      ++copy_member;
-      copied = 0;
-    }
-    // snapshots are the first member's, verbatim
-    if (auto l = open_log(0, "snapshots.log"); l) {
-      const std::size_t n = whole(**l, files[0].finished);
-      while (snaps_copied < n) {
-        auto recs = (*l)->read(snaps_copied, 16);
-        if (!recs || recs->empty()) break;
-        for (const std::string& rec : *recs) {
-          if (Status st = snaps->append(rec); !st)
-            return ended(v1::FAILED, "snapshots.log: " + st.error().to_string());
-          ++snaps_copied;
-          changed = true;
-        }
-      }
-    }
-
-    // ---- the record: tasks and progress ----
+    std::vector<bool> finished(static_cast<std::size_t>(members));
     int done_members = 0, over = 0;
-    for (const MemberFiles& f : files) {
+    for (int k = 0; k < members; ++k) {
+      MemberState& f = states[static_cast<std::size_t>(k)];
+      changed |= update_member(f, k, member_dir(dir, k), batch + "_" + std::to_string(k), board,
+                               o_.poll_s);
+      finished[static_cast<std::size_t>(k)] = f.finished;
       done_members += f.finished ? 1 : 0;
       over += f.finished || f.failed ? 1 : 0;
     }
+    auto copied = copier.copy(finished);
+    if (!copied) return failed_outcome(v1::FAILED, copied.error().message);
+    changed |= *copied;
+
+    // ---- the record: tasks and progress ----
     {
       std::lock_guard<std::mutex> lock(e.mu);
       v1::ExecutorRun* x = e.job.mutable_executor();
       bool states_changed = false;
       for (v1::ExecutorTask& t : *x->mutable_tasks()) {
-        const MemberFiles& f = files[static_cast<std::size_t>(t.member())];
-        auto it = slurm.find(t.task_id());
-        if (it != slurm.end() &&
+        auto it = board.tasks.find(t.task_id());
+        if (it != board.tasks.end() &&
             (t.state() != it->second.state || t.reason() != it->second.reason)) {
           t.set_state(it->second.state);
           t.set_reason(it->second.reason);
           states_changed = true;
         }
-        if (t.finished() != f.finished) {
-          t.set_finished(f.finished);
+        const bool f = states[static_cast<std::size_t>(t.member())].finished;
+        if (t.finished() != f) {
+          t.set_finished(f);
           states_changed = true;
         }
       }
+      const int copying = copier.member();
+      const double last_t = copier.last_t();
       v1::Progress* p = e.job.mutable_progress();
       p->set_load_samples(static_cast<std::int64_t>(loads->size()));
       p->set_snapshots(static_cast<std::int64_t>(snaps->size()));
       p->set_end_time_s(end_time);
-      p->set_ensemble_member(std::min(copy_member, members - 1));
+      p->set_ensemble_member(std::min(copying, members - 1));
       p->set_sim_time_s(last_t);
       const double running =
-          copy_member < members && end_time > 0 ? std::min(1.0, last_t / end_time) : 0.0;
-      p->set_fraction(std::min(1.0, (std::max(done_members, copy_member) + running) / members));
+          copying < members && end_time > 0 ? std::min(1.0, last_t / end_time) : 0.0;
+      p->set_fraction(std::min(1.0, (std::max(done_members, copying) + running) / members));
       if (states_changed) (void)e.files->save_job(e.job);
       if (changed || states_changed) {
         ++e.version;
@@ -369,16 +344,17 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
     }
     if (changed) (void)loads->sync();
 
-    if (over == members && (copy_member == members || done_members < members)) {
+    if (over == members && (copier.member() == members || done_members < members)) {
       // a member writes its result before its process exits: the job's record keeps Slurm's
       // final word for every task (COMPLETED, not the RUNNING of a moment before), for up to
       // half a minute of polls
       bool slurm_final = true;
       for (int k = 0; k < members; ++k) {
-        auto it = slurm.find(batch + "_" + std::to_string(k));
-        slurm_final = slurm_final && (it == slurm.end() || slurm_state_final(it->second.state));
+        auto it = board.tasks.find(batch + "_" + std::to_string(k));
+        slurm_final =
+            slurm_final && (it == board.tasks.end() || slurm_state_final(it->second.state));
       }
-      if (!queried || slurm_final || ++settle_polls * o_.poll_s >= 30.0) break;
+      if (!board.queried || slurm_final || ++settle_polls * o_.poll_s >= 30.0) break;
     }
     const auto wake = Clock::now() + std::chrono::milliseconds(static_cast<long>(o_.poll_s * 1000));
     while (Clock::now() < wake && !e.cancel)
@@ -387,9 +363,9 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
 
   // ---- every task ended ----
   std::string failures;
-  for (const MemberFiles& f : files)
+  for (const MemberState& f : states)
     if (f.failed) failures += (failures.empty() ? "" : "; ") + f.error;
-  if (!failures.empty()) return ended(v1::FAILED, failures);
+  if (!failures.empty()) return failed_outcome(v1::FAILED, failures);
   MembersOutcome out;
   const std::string fingerprint = checkpoint_fingerprint(job.case_text);
   for (int k = 0; k < members; ++k) {
@@ -397,8 +373,8 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
     auto m =
         bytes ? decode_member_outcome(*bytes, fingerprint) : Result<MemberOutcome>(bytes.error());
     if (!m)
-      return ended(v1::FAILED,
-                   "member " + std::to_string(k) + ": member.bin: " + m.error().message);
+      return failed_outcome(v1::FAILED,
+                            "member " + std::to_string(k) + ": member.bin: " + m.error().message);
     out.done.push_back(m->result);
     if (k == members - 1) {  // the facts of the last member, as the local executor reports them
       out.facts.design = m->design;

@@ -8,6 +8,10 @@
 // record holds the array's id, and the server follows the tasks again when it starts.
 #pragma once
 
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -40,9 +44,30 @@ class SlurmExecutor : public Executor {
   MembersOutcome run(const ExecutorJob& job) override;
   bool runs_on_without_server(const v1::Job& job) const override;
 
+  // What squeue says of the tasks of the arrays this server follows.
+  struct TaskState {
+    std::string state, reason;
+  };
+  struct TaskBoard {
+    std::map<std::string, TaskState> tasks;  // task id (4711_0) -> state, reason
+    std::set<std::string> batches;           // the arrays asked about
+    bool queried = false;                    // squeue answered
+    std::string error;                       // why not
+  };
+
  private:
   std::string command(const std::string& name) const;
+  // sbatch of the job's array (members/, member.sbatch); the array's id.
+  Result<std::string> submit_array(JobEntry& e, int members) const;
+  // squeue's word on `batch`'s tasks: one query shared by every job this server follows.
+  TaskBoard read_tasks(const std::string& batch);
+  void follow(const std::string& batch, int delta);
+
   SlurmOptions o_;
+  std::mutex queue_mu_;
+  std::map<std::string, int> followed_;  // arrays being followed -> followers
+  TaskBoard queue_;
+  std::chrono::steady_clock::time_point queue_at_{};
 };
 
 }  // namespace sabodem::server

@@ -1,5 +1,11 @@
 #include "engine/world/worker_team.h"
 
+#include <algorithm>
+
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 namespace sabodem {
 namespace {
 constexpr int kSpins = 20000;  // ~20-50 us of spinning before sleeping
@@ -82,6 +88,14 @@ void WorkerTeam::run(const std::function<void(int)>& f) {
   f(0);
   std::uint64_t done = done_.load(std::memory_order_acquire);
   while (done != ticket) done = await_change(done_, done);
+}
+
+int WorkerTeam::cores_available() {
+#if defined(__linux__)
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+#endif
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 }  // namespace sabodem

@@ -35,6 +35,9 @@ class WorkerTeam {
   // once instead of spinning.
   WorkerTeam(int threads, int cores);
   ~WorkerTeam();
+  // Cores this process may run on (its affinity mask: taskset, cgroup cpusets, a Slurm task's
+  // allocation), at least one: what a job's thread count is cut to.
+  static int cores_available();
   WorkerTeam(const WorkerTeam&) = delete;
   WorkerTeam& operator=(const WorkerTeam&) = delete;
 

@@ -6,10 +6,6 @@
 #include <sstream>
 #include <thread>
 
-#if defined(__linux__)
-#include <sched.h>
-#endif
-
 namespace sabodem {
 
 World::World(WorldSettings settings, ContactLawTable laws)
@@ -43,17 +39,6 @@ Status World::supply_boulders() {
   }
   return {};
 }
-
-namespace {
-// Cores this process may run on (its affinity mask: taskset, cgroup cpusets), at least one.
-int cores_available() {
-#if defined(__linux__)
-  cpu_set_t set;
-  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
-#endif
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-}  // namespace
 
 Status World::prepare() {
   if (!(settings_.broad_phase.skin > 0.0))
@@ -102,10 +87,10 @@ Status World::prepare() {
   if (threads == 0) {
     const auto wanted = static_cast<int>(
         std::max<std::size_t>(1, (expected_boulders + bodies_.boulder_begin()) / 256));
-    threads = std::min(cores_available(), wanted);
+    threads = std::min(WorkerTeam::cores_available(), wanted);
   }
   team_.reset();
-  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads, cores_available());
+  if (threads > 1) team_ = std::make_unique<WorkerTeam>(threads, WorkerTeam::cores_available());
   thread_results_.assign(static_cast<std::size_t>(threads), ThreadResult{});
   if (Status s = rebuild_neighbours(); !s) return s;
   // a scene may start with overlaps: their elastic energy is energy put in

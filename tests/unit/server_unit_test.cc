@@ -176,6 +176,56 @@ TEST(RecordLog, TheWriterTruncatesToARecordCountDamageIncluded) {
   EXPECT_EQ(view.size(), 0u);
 }
 
+TEST(RecordLog, AFollowerReadsOnlyWholeRecordsAsTheyArrive) {
+  const std::string path = temp_dir("log") + "/f.log";
+  RecordLog follower;
+  ASSERT_TRUE(follower.follow(path).ok());  // not there yet: an empty log
+  EXPECT_EQ(follower.size(), 0u);
+  RecordLog writer;
+  ASSERT_TRUE(writer.open(path, true).ok());
+  for (const char* r : {"r0", "r1", "r2"}) ASSERT_TRUE(writer.append(r).ok());
+  ASSERT_TRUE(follower.refresh().ok());
+  EXPECT_EQ(follower.size(), 3u);
+  // a record half written (its header only): not counted until its payload is there
+  const std::string payload(40, 'x');
+  const std::uint32_t head[2] = {40u, server::crc32(payload.data(), payload.size())};
+  {
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f.write(reinterpret_cast<const char*>(head), 8);
+  }
+  ASSERT_TRUE(follower.refresh().ok());
+  EXPECT_EQ(follower.size(), 3u);
+  EXPECT_TRUE(follower.damage().empty());
+  {
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f.write(payload.data(), 40);
+  }
+  ASSERT_TRUE(follower.refresh().ok());
+  ASSERT_EQ(follower.size(), 4u);
+  auto recs = follower.read(2, 5);
+  ASSERT_TRUE(recs.ok());
+  ASSERT_EQ(recs->size(), 2u);
+  EXPECT_EQ((*recs)[0], "r2");
+  EXPECT_EQ((*recs)[1], payload);
+  // a reader that open()ed while a record was half written takes it for damage at the end;
+  // refresh() reads it once whole
+  RecordLog opened;
+  {
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f.write(reinterpret_cast<const char*>(head), 8);
+  }
+  ASSERT_TRUE(opened.open(path, false).ok());
+  EXPECT_EQ(opened.size(), 4u);
+  EXPECT_EQ(opened.damage().size(), 1u);
+  {
+    std::ofstream f(path, std::ios::app | std::ios::binary);
+    f.write(payload.data(), 40);
+  }
+  ASSERT_TRUE(opened.refresh().ok());
+  EXPECT_EQ(opened.size(), 5u);
+  EXPECT_TRUE(opened.damage().empty());
+}
+
 TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {
   auto c = server::parse_case_json(
       R"({"contact": {"all": {"friction": 0}}, "flume": {"slope_deg": 0}, "dam": {}})");

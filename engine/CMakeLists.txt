@@ -14,6 +14,7 @@ add_library(sabodem_engine
   narrow_phase/joint_table.cc
   contact/contact_params.cc
   contact/contact_law_table.cc
+  contact/hertz_mindlin.cc
   contact/linear_spring_dashpot.cc
   contact/contact_cache.cc
   contact/pair_partition.cc

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/contact/contact_law.h"
+#include "engine/contact/hertz_mindlin.h"
 #include "engine/contact/linear_spring_dashpot.h"
 #include "engine/core/math.h"
 #include "engine/core/state_archive.h"

@@ -63,9 +63,10 @@ struct CriticalStep {
 };
 
 class LinearSpringDashpot;  // engine/contact/linear_spring_dashpot.h
+class HertzMindlin;         // engine/contact/hertz_mindlin.h
 
 // Every law the engine knows, in the order of the params variant's alternatives.
-using ContactLaws = std::tuple<LinearSpringDashpot>;
+using ContactLaws = std::tuple<LinearSpringDashpot, HertzMindlin>;
 constexpr std::size_t kLawCount = std::tuple_size_v<ContactLaws>;
 template <std::size_t I>
 using LawAt = std::tuple_element_t<I, ContactLaws>;

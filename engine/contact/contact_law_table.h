@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "engine/contact/contact_law.h"
+#include "engine/contact/hertz_mindlin.h"
 #include "engine/contact/linear_spring_dashpot.h"
 
 namespace sabodem {
 
 // One alternative per law of ContactLaws, in the same order.
-using ContactModel = std::variant<LinearSpringDashpot::Params>;
+using ContactModel = std::variant<LinearSpringDashpot::Params, HertzMindlin::Params>;
 static_assert(std::variant_size_v<ContactModel> == kLawCount,
               "ContactModel needs one alternative per law in ContactLaws");
 

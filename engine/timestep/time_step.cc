@@ -17,6 +17,7 @@ namespace {
 struct Lightest {
   double inv_mass = 0.0;   // largest 1/m
   double rot = 0.0;        // largest 1/m + l^2/I (tangential mode)
+  double r_max = 0.0;      // largest radius (a Hertz contact is the stiffer, the larger R)
   std::size_t mobile = 0;  // number of mobile bodies
 };
 
@@ -82,6 +83,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
     const double turn = std::max(r * r * ii.x(), (h * h + r * r) * std::max(ii.y(), ii.z()));
     l.inv_mass = std::max(l.inv_mass, b.inv_mass[i]);
     l.rot = std::max(l.rot, b.inv_mass[i] + turn);
+    l.r_max = std::max(l.r_max, r);
   }
   for (const Plane& p : planes) {
     if (p.material >= nm) return Error::invalid("material", "plane material has no contact law");
@@ -102,18 +104,21 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = a.inv_mass + boulder[mb].inv_mass;
         m.rotation_sum = a.rot + boulder[mb].rot;
+        m.r_eff = a.r_max * boulder[mb].r_max / (a.r_max + boulder[mb].r_max);
         slow.consider(law_critical_step(law, m), "contacts");
       }
       if (has_static[mb]) {  // against a wall or a fixed element
         PairInertia m;
         m.inv_mass_sum = a.inv_mass;
         m.rotation_sum = a.rot;
+        m.r_eff = a.r_max;
         slow.consider(law_critical_step(law, m), "contacts");
       }
       if (element[mb].mobile > 0) {  // against a mobile structure element
         PairInertia m;
         m.inv_mass_sum = a.inv_mass + element[mb].inv_mass;
         m.rotation_sum = a.rot + element[mb].rot;
+        m.r_eff = a.r_max * element[mb].r_max / (a.r_max + element[mb].r_max);
         fast.consider(law_critical_step(law, m), "structure contacts");
       }
     }
@@ -126,6 +131,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = boulder[ma].inv_mass;
         m.rotation_sum = boulder[ma].rot;
+        m.r_eff = boulder[ma].r_max;
         slow.consider(law_critical_step(laws.model(ma, ma), m), "contacts");
       }
   rep.contact_critical_s = slow.dt;

@@ -1,0 +1,145 @@
+// The Hertz-Mindlin contact law, the second law type of contact_law.h: Hertz's normal force,
+// Mindlin's no-slip tangential stiffness, a dashpot set from a coefficient of restitution (the
+// form of Tsuji, Tanaka & Ishida 1992 with the constant of Antypov & Elliott 2011 that makes the
+// restitution the one given, as LIGGGHTS's hertz model and EDEM's Hertz-Mindlin no-slip use it),
+// Coulomb friction and the linear law's EPSD rolling resistance.
+//
+// With E* (1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b), G* (1/G* = 2(2-nu_a)(1+nu_a)/E_a + ...),
+// R = R_eff, m = m_eff, overlap d and its rate d':
+// Normal:      S_n = 2 E* sqrt(R d),  F_n = max(0, (4/3) E* sqrt(R) d^(3/2) + c_n d'),
+//              c_n = 2 sqrt(5/6) beta sqrt(S_n m),  beta = -ln(e) / sqrt(ln(e)^2 + pi^2)
+//              The dashpot grows with the contact as d^(1/4): the force starts at zero at the touch
+//              (it jumps in the linear law), so where in a step the touch falls matters much less.
+// Tangential:  S_t = 8 G* sqrt(R d); xi <- xi turned into the tangent plane + v_t dt;
+//              F_s = -S_t xi - c_t v_t, c_t = 2 sqrt(5/6) beta sqrt(S_t m), |F_s| <= mu F_n; on
+//              slip xi is set to reproduce the capped force (as in the linear law).
+// Rolling:     k_r = rolling_stiffness_factor S_t R^2, |M_r| <= mu_r R F_n (linear law's EPSD).
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "engine/contact/contact_law.h"
+#include "engine/core/result.h"
+
+namespace sabodem {
+
+// Parameters of the Hertz-Mindlin law between two materials (the pair's effective moduli).
+struct HertzMindlinParams {
+  double effective_modulus = 0.0;        // E* [Pa]
+  double effective_shear_modulus = 0.0;  // G* [Pa]
+  double restitution = 1.0;              // e, (0, 1]
+  double friction = 0.466;               // mu
+  double rolling_friction = 0.0;         // mu_r (0: off)
+  double rolling_stiffness_factor = 1.0;
+  double rolling_damping_ratio = 0.0;
+  // The closing speed the automatic step is set for: a Hertz contact stiffens with the speed of
+  // the impact (S_n at the largest overlap grows as v^(2/5)), so its stability limit depends on
+  // the fastest impact a scene sees. Impacts 5 times faster lower the limit by 1.38.
+  double reference_speed = 5.0;  // [m/s]
+
+  // Returns the first bad field, with `prefix` prepended to its path.
+  Status validate(const std::string& prefix) const;
+};
+
+// E* and G* of two materials (E [Pa], Poisson's ratio); E_b = infinity: a rigid body b.
+double hertz_effective_modulus(double e_a, double nu_a, double e_b, double nu_b);
+double mindlin_effective_shear_modulus(double e_a, double nu_a, double e_b, double nu_b);
+// beta of a coefficient of restitution (0 for e = 1).
+double hertz_damping_beta(double restitution);
+
+class HertzMindlin {
+ public:
+  using Params = HertzMindlinParams;
+
+  struct History {
+    Vec3 shear = Vec3::Zero();  // tangential displacement xi [m]
+    Vec3 roll = Vec3::Zero();   // rolling angle [rad]
+    History flipped() const { return History{-shear, -roll}; }
+  };
+
+  struct Coefficients {
+    double sqrt_r = 0.0;     // sqrt(R_eff)
+    double r_eff = 0.0;      // [m]
+    double damping = 0.0;    // 2 sqrt(5/6) beta sqrt(m_eff): c = this * sqrt(S)
+    double rolling_i = 0.0;  // I_eff (rolling dashpot)
+  };
+
+  static Coefficients coefficients(const Params& p, const PairInertia& m) {
+    Coefficients c;
+    c.r_eff = m.r_eff;
+    c.sqrt_r = std::sqrt(m.r_eff);
+    c.damping = 2.0 * std::sqrt(5.0 / 6.0) * hertz_damping_beta(p.restitution) * std::sqrt(m.m_eff);
+    c.rolling_i = m.i_eff;
+    return c;
+  }
+
+  static Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
+    const double len2 = history.squaredNorm();
+    if (len2 == 0.0) return history;
+    Vec3 t = history - n * n.dot(history);
+    const double t2 = t.squaredNorm();
+    if (t2 > 0.0) t *= std::sqrt(len2 / t2);
+    return t;
+  }
+
+  [[gnu::always_inline]] static ContactResponse respond(const Params& p, const Coefficients& c,
+                                                        const ContactKinematics& k, double dt,
+                                                        History& h) {
+    ContactResponse out;
+    const Vec3& n = k.normal;
+    const double vn = n.dot(k.velocity);  // < 0 while approaching
+    const double d = std::max(0.0, k.overlap);
+    const double a = c.sqrt_r * std::sqrt(d);  // contact radius sqrt(R d)
+    const double sn = 2.0 * p.effective_modulus * a;
+    const double fn = std::max(0.0, (2.0 / 3.0) * sn * d - c.damping * std::sqrt(sn) * vn);
+    out.normal_force = fn;
+    out.peak_normal_force = fn;
+
+    const double st = 8.0 * p.effective_shear_modulus * a;
+    const Vec3 vt = k.velocity - vn * n;
+    h.shear = rotate_into_tangent_plane(h.shear, n) + vt * dt;
+    const double ct = c.damping * std::sqrt(st);
+    Vec3 ft = -st * h.shear - ct * vt;
+    const double cap = p.friction * fn;
+    const double ft2 = ft.squaredNorm();
+    if (ft2 > cap * cap) {
+      ft *= ft2 > 0.0 ? cap / std::sqrt(ft2) : 0.0;
+      out.sliding = true;
+      h.shear = st > 0.0 ? Vec3(-(ft + ct * vt) / st) : Vec3::Zero();
+    }
+    out.force = fn * n + ft;
+
+    if (p.rolling_friction > 0.0) {
+      const Vec3 w = k.angular_velocity - n * n.dot(k.angular_velocity);
+      h.roll = rotate_into_tangent_plane(h.roll, n) + w * dt;
+      const double kr = p.rolling_stiffness_factor * st * c.r_eff * c.r_eff;
+      const double cr = 2.0 * p.rolling_damping_ratio * std::sqrt(c.rolling_i * kr);
+      Vec3 m = -kr * h.roll - cr * w;
+      const double mcap = p.rolling_friction * c.r_eff * fn;
+      const double m2 = m.squaredNorm();
+      if (m2 > mcap * mcap) {
+        m *= m2 > 0.0 ? mcap / std::sqrt(m2) : 0.0;
+        h.roll = kr > 0.0 ? Vec3(-(m + cr * w) / kr) : Vec3::Zero();
+      }
+      out.rolling_torque = m;
+    }
+    return out;
+  }
+
+  // Hertz's normal energy (8/15) E* sqrt(R) d^(5/2) and the tangential spring's S_t xi^2 / 2.
+  static double elastic_energy(const Params& p, const Coefficients& c, double overlap,
+                               const History& h) {
+    const double d = std::max(0.0, overlap);
+    const double a = c.sqrt_r * std::sqrt(d);
+    return (8.0 / 15.0) * p.effective_modulus * a * d * d +
+           4.0 * p.effective_shear_modulus * a * h.shear.squaredNorm();
+  }
+
+  // The normal and tangential modes linearised at the largest overlap of a head-on impact at
+  // Params::reference_speed (Hertz: d_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5)), with the
+  // dashpot's damping ratio sqrt(5/6) beta.
+  static CriticalStep critical_step(const Params& p, const PairInertia& m);
+};
+
+}  // namespace sabodem

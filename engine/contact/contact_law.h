@@ -21,6 +21,7 @@
 // bucketed by law at each rebuild, so every loop runs one law's kernel with no per-pair dispatch.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <tuple>
 
@@ -46,6 +47,17 @@ struct ContactResponse {
   double peak_normal_force = 0.0;
   bool sliding = false;
 };
+
+// A tangential (or rolling) spring's history turned into the current tangent plane with its
+// length kept: the elastic energy is not changed by a rigid rotation of the pair. Every law's.
+inline Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
+  const double len2 = history.squaredNorm();
+  if (len2 == 0.0) return history;
+  Vec3 t = history - n * n.dot(history);
+  const double t2 = t.squaredNorm();
+  if (t2 > 0.0) t *= std::sqrt(len2 / t2);
+  return t;
+}
 
 // What a pair's dynamics depend on besides the law: masses, inertias and radii.
 struct PairInertia {

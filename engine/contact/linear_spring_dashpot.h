@@ -78,17 +78,6 @@ class LinearSpringDashpot {
     return p.rolling_stiffness_factor * p.tangential_stiffness * r_eff * r_eff;
   }
 
-  // Keeps the spring's stretch when the tangent plane turns: the elastic energy is not changed by
-  // a rigid rotation of the pair.
-  static Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
-    const double len2 = history.squaredNorm();
-    if (len2 == 0.0) return history;
-    Vec3 t = history - n * n.dot(history);
-    const double t2 = t.squaredNorm();
-    if (t2 > 0.0) t *= std::sqrt(len2 / t2);
-    return t;
-  }
-
   [[gnu::always_inline]] static ContactResponse respond(const Params& p, const Coefficients& c,
                                                         const ContactKinematics& k, double dt,
                                                         History& h) {

@@ -58,8 +58,7 @@ struct Impact {
 // a step after a step boundary; the moving sphere is the last body.
 Impact run_impact(Geometry g, const Material& m, double r, double v0, const HertzMindlinParams& p,
                   double dt, double phase, double* dt_used) {
-  World w(settings(Vec3::Zero(), dt), ContactLawTable(1, p));
-  auto build = [&](double gap) {
+  auto build = [&](World& w, double gap) {
     if (g == Geometry::kSphereSphere) {
       add_sphere(w, Vec3(r + 0.5 * gap, 0, 0), r, Vec3(-0.5 * v0, 0, 0), m.density);
       add_sphere(w, Vec3(-r - 0.5 * gap, 0, 0), r, Vec3(0.5 * v0, 0, 0), m.density);
@@ -69,18 +68,12 @@ Impact run_impact(Geometry g, const Material& m, double r, double v0, const Hert
     }
   };
   // the step first (it does not depend on the gap), then the gap set from it
-  build(1e-3 * r);
+  World w(settings(Vec3::Zero(), dt), ContactLawTable(1, p));
+  build(w, 1e-3 * r);
   EXPECT_TRUE(w.prepare().ok());
   const double h = w.dt();
   World run(settings(Vec3::Zero(), h), ContactLawTable(1, p));
-  const double gap = (3.0 + phase) * v0 * h;
-  if (g == Geometry::kSphereSphere) {
-    add_sphere(run, Vec3(r + 0.5 * gap, 0, 0), r, Vec3(-0.5 * v0, 0, 0), m.density);
-    add_sphere(run, Vec3(-r - 0.5 * gap, 0, 0), r, Vec3(0.5 * v0, 0, 0), m.density);
-  } else {
-    run.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-    add_sphere(run, Vec3(0, 0, r + gap), r, Vec3(0, 0, -v0), m.density);
-  }
+  build(run, (3.0 + phase) * v0 * h);
   EXPECT_TRUE(run.prepare().ok());
   if (dt_used != nullptr) *dt_used = h;
   const BodyStore& b = run.bodies();

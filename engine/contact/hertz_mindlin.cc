@@ -20,8 +20,12 @@ Status HertzMindlinParams::validate(const std::string& prefix) const {
   if (!(effective_shear_modulus > 0.0) || !std::isfinite(effective_shear_modulus))
     return bad("poisson_ratio", "the pair's effective shear modulus must be > 0 and finite, got " +
                                     num(effective_shear_modulus) + " Pa");
-  if (!(restitution > 0.0 && restitution <= 1.0))
-    return bad("restitution", "must be in (0, 1], got " + num(restitution));
+  if (!(restitution >= 1e-3 && restitution <= 1.0))
+    return bad("restitution", "must be in [0.001, 1], got " + num(restitution));
+  if (!(damping_beta >= 0.0) || !std::isfinite(damping_beta) ||
+      std::abs(hertz_law_restitution(damping_beta) - restitution) > 1e-4)
+    return bad("restitution", "the dashpot constant " + num(damping_beta) + " does not give e = " +
+                                  num(restitution) + " (set both with set_restitution)");
   if (!(friction >= 0.0) || !std::isfinite(friction))
     return bad("friction", "must be >= 0, got " + num(friction));
   if (!(rolling_friction >= 0.0) || !std::isfinite(rolling_friction))
@@ -48,10 +52,51 @@ double mindlin_effective_shear_modulus(double e_a, double nu_a, double e_b, doub
   return 1.0 / inv;
 }
 
+double hertz_law_restitution(double beta) {
+  const double c = std::sqrt(5.0) * beta, h = 1e-3;
+  auto force = [&](double x, double u) {
+    const double xp = std::max(0.0, x);
+    return xp * std::sqrt(xp) + c * std::sqrt(std::sqrt(xp)) * u;
+  };
+  auto acc = [&](double x, double u) { return -force(x, u); };
+  double x = 0.0, u = 1.0;
+  for (int i = 0; i < 10000000; ++i) {
+    const double k1x = u, k1u = acc(x, u);
+    const double k2x = u + 0.5 * h * k1u, k2u = acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u);
+    const double k3x = u + 0.5 * h * k2u, k3u = acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u);
+    const double k4x = u + h * k3u, k4u = acc(x + h * k3x, u + h * k3u);
+    const double xn = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    const double un = u + h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+    const double f = force(xn, un);
+    if (f <= 0.0 && un < 0.0) {
+      const double f0 = force(x, u);
+      const double s = f0 > f ? f0 / (f0 - f) : 1.0;  // the force's zero inside the step
+      return -(u + s * (un - u));
+    }
+    x = xn;
+    u = un;
+  }
+  return 0.0;
+}
+
 double hertz_damping_beta(double restitution) {
-  if (restitution >= 1.0) return 0.0;
-  const double l = std::log(restitution);
-  return -l / std::sqrt(l * l + kPi * kPi);
+  if (!(restitution < 1.0)) return 0.0;
+  if (!(restitution > 0.0)) return std::numeric_limits<double>::infinity();
+  double lo = 0.0, hi = 1.0;
+  while (hertz_law_restitution(hi) > restitution && hi < 1e6) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  for (int i = 0; i < 48 && hi - lo > 1e-9 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (hertz_law_restitution(mid) > restitution ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void HertzMindlinParams::set_restitution(double e) {
+  restitution = e;
+  damping_beta = e > 0.0 && e <= 1.0 ? hertz_damping_beta(e) : 0.0;
 }
 
 CriticalStep HertzMindlin::critical_step(const Params& p, const PairInertia& m) {
@@ -66,7 +111,7 @@ CriticalStep HertzMindlin::critical_step(const Params& p, const PairInertia& m) 
   const double dmax =
       std::pow(15.0 * me * v * v / (16.0 * p.effective_modulus * std::sqrt(m.r_eff)), 0.4);
   const double a = std::sqrt(m.r_eff * dmax);
-  const double zeta = std::sqrt(5.0 / 6.0) * hertz_damping_beta(p.restitution);
+  const double zeta = std::sqrt(5.0 / 6.0) * p.damping_beta;
   const double wn = std::sqrt(2.0 * p.effective_modulus * a * m.inv_mass_sum);
   out.dt_s = central_difference_critical_step(wn, zeta);
   out.mode = "normal (Hertz)";

@@ -7,7 +7,8 @@
 // With E* (1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b), G* (1/G* = 2(2-nu_a)(1+nu_a)/E_a + ...),
 // R = R_eff, m = m_eff, overlap d and its rate d':
 // Normal:      S_n = 2 E* sqrt(R d),  F_n = max(0, (4/3) E* sqrt(R) d^(3/2) + c_n d'),
-//              c_n = 2 sqrt(5/6) beta sqrt(S_n m),  beta = -ln(e) / sqrt(ln(e)^2 + pi^2)
+//              c_n = 2 sqrt(5/6) beta sqrt(S_n m), beta the one whose impact rebounds with the
+//              asked e (hertz_damping_beta; Tsuji's -ln e / sqrt(ln^2 e + pi^2) is not exact here)
 //              The dashpot grows with the contact as d^(1/4): the force starts at zero at the touch
 //              (it jumps in the linear law), so where in a step the touch falls matters much less.
 // Tangential:  S_t = 8 G* sqrt(R d); xi <- xi turned into the tangent plane + v_t dt;
@@ -28,9 +29,13 @@ namespace sabodem {
 struct HertzMindlinParams {
   double effective_modulus = 0.0;        // E* [Pa]
   double effective_shear_modulus = 0.0;  // G* [Pa]
-  double restitution = 1.0;              // e, (0, 1]
-  double friction = 0.466;               // mu
-  double rolling_friction = 0.0;         // mu_r (0: off)
+  // The coefficient of restitution of a normal impact, e in (0, 1], and the dashpot constant beta
+  // that gives it: set both with set_restitution (validate() refuses a beta that does not).
+  double restitution = 1.0;
+  double damping_beta = 0.0;
+  void set_restitution(double e);
+  double friction = 0.466;        // mu
+  double rolling_friction = 0.0;  // mu_r (0: off)
   double rolling_stiffness_factor = 1.0;
   double rolling_damping_ratio = 0.0;
   // The closing speed the automatic step is set for: a Hertz contact stiffens with the speed of
@@ -45,7 +50,14 @@ struct HertzMindlinParams {
 // E* and G* of two materials (E [Pa], Poisson's ratio); E_b = infinity: a rigid body b.
 double hertz_effective_modulus(double e_a, double nu_a, double e_b, double nu_b);
 double mindlin_effective_shear_modulus(double e_a, double nu_a, double e_b, double nu_b);
-// beta of a coefficient of restitution (0 for e = 1).
+// The restitution of the law's normal impact for a dashpot constant beta: its dimensionless
+// equation x'' = -x^(3/2) - sqrt(5) beta x^(1/4) x', x(0) = 0, x'(0) = 1, released at zero force,
+// integrated by RK4 (1e-3 of its time; within 1e-5 of a 100 times finer step). It depends on
+// beta alone: the law's restitution does not depend on the impact speed or the materials.
+double hertz_law_restitution(double beta);
+// The beta whose impact rebounds with `restitution` (bisection on hertz_law_restitution; 0 for
+// e = 1). Tsuji's closed form beta = -ln e / sqrt(ln^2 e + pi^2) is exact for the linear law
+// without the zero-force release, not for this one (it gives e = 0.25 where 0.1 is asked).
 double hertz_damping_beta(double restitution);
 
 class HertzMindlin {
@@ -69,7 +81,7 @@ class HertzMindlin {
     Coefficients c;
     c.r_eff = m.r_eff;
     c.sqrt_r = std::sqrt(m.r_eff);
-    c.damping = 2.0 * std::sqrt(5.0 / 6.0) * hertz_damping_beta(p.restitution) * std::sqrt(m.m_eff);
+    c.damping = 2.0 * std::sqrt(5.0 / 6.0) * p.damping_beta * std::sqrt(m.m_eff);
     c.rolling_i = m.i_eff;
     return c;
   }

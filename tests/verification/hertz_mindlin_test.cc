@@ -4,8 +4,8 @@
 //     largest overlap and force;
 //  2. elastic normal impact of a sphere on a rigid plane, two materials (aluminium and magnesium
 //     alloys): the same closed forms;
-//  3. normal impact with coefficients of restitution 0.1-0.9: the rebound against the law's own
-//     curve (hertz_impact, an RK4 integration of its equation) and against the e asked for;
+//  3. normal impact with coefficients of restitution 0.1-0.9: the rebound against the e asked
+//     for, through the law's own curve (hertz_impact, an RK4 integration of its equation);
 //  4. oblique impact on a plane at a constant speed and incident angles 2-88 deg (aluminium
 //     oxide): in gross sliding, the rigid-body impulse answer for rebound velocity and spin; at
 //     small angles the rebound's tangential velocity at the contact point reverses (Maw et al.
@@ -43,7 +43,7 @@ HertzMindlinParams law(const Material& a, double e_b, double nu_b, double restit
   HertzMindlinParams p;
   p.effective_modulus = hertz_effective_modulus(a.youngs, a.poisson, e_b, nu_b);
   p.effective_shear_modulus = mindlin_effective_shear_modulus(a.youngs, a.poisson, e_b, nu_b);
-  p.restitution = restitution;
+  p.set_restitution(restitution);
   p.friction = friction;
   return p;
 }
@@ -112,8 +112,7 @@ Impact run_impact(Geometry g, const Material& m, double r, double v0, const Hert
   const double k = 4.0 / 3.0 * p.effective_modulus * std::sqrt(r_eff);
   const double d_star = std::pow(m_eff * v0 * v0 / k, 0.4);
   const double u = rate() / v0;
-  const double d_release =
-      d_star * std::pow(std::sqrt(5.0) * restitution_beta(p.restitution) * -u, 0.8);
+  const double d_release = d_star * std::pow(std::sqrt(5.0) * p.damping_beta * -u, 0.8);
   out.contact_time = run.time() + (d_release - overlap()) / rate() - touch_t;
   return out;
 }
@@ -187,15 +186,15 @@ TEST(HertzMindlin, ChungOoiTest2SphereOnARigidPlaneTwoMaterials) {
 }
 
 // Test 3: the rebound of a damped impact at every touch phase, against the law's own curve
-// (hertz_impact) and against the coefficient asked for (the damping constant is Tsuji's: its
-// restitution is the asked one within 3 % for e >= 0.7 only; printed for every e).
+// (hertz_impact, the tests' own integrator) and the coefficient asked for (the law's beta is set
+// to give it; Tsuji's closed form, printed beside it, would not).
 TEST(HertzMindlin, ChungOoiTest3RestitutionAtEveryTouchPhase) {
   const Material& m = kAlumina;
   const double r = 0.0025, v0 = 3.9;
   const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
   for (double e_in : {0.1, 0.3, 0.5, 0.7, 0.9}) {
     const HertzMindlinParams p = law(m, kInf, 0.0, e_in);
-    const HertzImpact want = hertz_impact(restitution_beta(e_in));
+    const HertzImpact want = hertz_impact(p.damping_beta);
     const Hertz u = hertz_units(mass, r, p.effective_modulus, v0);
     Spread e, tc, f;
     for (int i = 0; i < kPhases; ++i) {
@@ -206,19 +205,19 @@ TEST(HertzMindlin, ChungOoiTest3RestitutionAtEveryTouchPhase) {
       f.add(got.peak_force / (want.f_max * u.f_star) - 1.0);
     }
     std::printf(
-        "e asked %.1f: the law's %.4f; at the automatic step e %+.1e..%+.1e t_c %+.1e..%+.1e F "
-        "%+.1e..%+.1e\n",
-        e_in, want.restitution, e.lo, e.hi, tc.lo, tc.hi, f.lo, f.hi);
+        "e asked %.1f: beta %.4f, the law's e %.5f (with Tsuji's beta %.4f: %.4f); at the "
+        "automatic step e %+.1e..%+.1e t_c %+.1e..%+.1e F %+.1e..%+.1e\n",
+        e_in, p.damping_beta, want.restitution, restitution_beta(e_in),
+        hertz_impact(restitution_beta(e_in)).restitution, e.lo, e.hi, tc.lo, tc.hi, f.lo, f.hi);
     // stated tolerances (measured: docs/verification.md): the dashpot's force rises as d^(1/4)
     // from the touch, so the error is first order in the step and grows with the damping
     const bool strong = e_in < 0.5;
-    EXPECT_LT(e.worst(), strong ? 0.04 : 0.015) << e_in;
-    EXPECT_LT(tc.worst(), strong ? 0.035 : 0.02) << e_in;
-    EXPECT_LT(f.worst(), strong ? 0.075 : 0.035) << e_in;
-    // Tsuji's constant gives the asked e only for weak damping (0.55 for 0.5, 0.25 for 0.1)
-    if (e_in >= 0.7) {
-      EXPECT_NEAR(want.restitution, e_in, 0.03 * e_in) << e_in;
-    }
+    EXPECT_LT(e.worst(), strong ? 0.065 : 0.02) << e_in;
+    EXPECT_LT(tc.worst(), strong ? 0.05 : 0.02) << e_in;
+    EXPECT_LT(f.worst(), strong ? 0.09 : 0.035) << e_in;
+    // the dashpot constant is the one whose impact gives the asked e (Tsuji's closed form is
+    // not: the law's curve with it is printed)
+    EXPECT_NEAR(want.restitution, e_in, 1e-4) << e_in;
   }
 }
 
@@ -284,6 +283,9 @@ TEST(HertzMindlin, TheStepComesFromTheHertzStiffnessAtTheReferenceSpeed) {
   EXPECT_TRUE(std::isfinite(slow.dt_s));
   HertzMindlinParams bad = p;
   bad.restitution = 0.0;
+  EXPECT_FALSE(bad.validate("contact.all.").ok());
+  bad = p;
+  bad.restitution = 0.3;  // beta still the 0.5's
   EXPECT_FALSE(bad.validate("contact.all.").ok());
   EXPECT_NE(bad.validate("contact.all.").error().field.find("restitution"), std::string::npos);
 }

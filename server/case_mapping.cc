@@ -26,7 +26,15 @@ void take(bool has, U value, T& into) {
 
 #define TAKE(msg, field, into) take((msg).has_##field(), (msg).field(), into)
 
-void contact_from(const v1::ContactLaw& m, ContactParams& p) {
+void contact_from(const v1::ContactLaw& m, ContactParams& p, PairLaw& law) {
+  if (m.law() == v1::HERTZ_MINDLIN) law.law = ContactLawKind::kHertzMindlin;
+  if (m.law() == v1::LINEAR_SPRING_DASHPOT) law.law = ContactLawKind::kLinearSpringDashpot;
+  TAKE(m, youngs_modulus_pa, law.youngs_modulus_pa);
+  TAKE(m, poisson_ratio, law.poisson_ratio);
+  TAKE(m, other_youngs_modulus_pa, law.other_youngs_modulus_pa);
+  TAKE(m, other_poisson_ratio, law.other_poisson_ratio);
+  TAKE(m, restitution, law.restitution);
+  TAKE(m, reference_speed_m_per_s, law.reference_speed_m_per_s);
   TAKE(m, normal_stiffness_n_per_m, p.normal_stiffness);
   TAKE(m, tangential_stiffness_n_per_m, p.tangential_stiffness);
   TAKE(m, damping_ratio, p.normal_damping_ratio);
@@ -39,7 +47,17 @@ void contact_from(const v1::ContactLaw& m, ContactParams& p) {
   TAKE(m, rolling_damping_ratio, p.rolling_damping_ratio);
 }
 
-void contact_to(const ContactParams& p, v1::ContactLaw* m) {
+void contact_to(const ContactParams& p, const PairLaw& law, v1::ContactLaw* m) {
+  if (law.law == ContactLawKind::kHertzMindlin) {  // a linear pair's case stays as it was
+    m->set_law(v1::HERTZ_MINDLIN);
+    m->set_youngs_modulus_pa(law.youngs_modulus_pa);
+    m->set_poisson_ratio(law.poisson_ratio);
+    if (law.other_youngs_modulus_pa > 0.0)
+      m->set_other_youngs_modulus_pa(law.other_youngs_modulus_pa);
+    if (law.other_poisson_ratio > -1.0) m->set_other_poisson_ratio(law.other_poisson_ratio);
+    m->set_restitution(law.restitution);
+    m->set_reference_speed_m_per_s(law.reference_speed_m_per_s);
+  }
   m->set_normal_stiffness_n_per_m(p.normal_stiffness);
   m->set_tangential_stiffness_n_per_m(p.tangential_stiffness);
   m->set_damping_ratio(p.normal_damping_ratio);
@@ -422,12 +440,14 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(w, deposit_drag_factor, fl.deposit_drag_factor);
 
   const v1::Contact& ct = c.contact();
-  for (ContactParams* p :
-       {&s.contact.boulder_boulder, &s.contact.boulder_wall, &s.contact.boulder_dam})
-    contact_from(ct.all(), *p);
-  contact_from(ct.boulder_boulder(), s.contact.boulder_boulder);
-  contact_from(ct.boulder_wall(), s.contact.boulder_wall);
-  contact_from(ct.boulder_dam(), s.contact.boulder_dam);
+  ContactSettings& cs = s.contact;
+  for (auto [p, law] : {std::pair{&cs.boulder_boulder, &cs.boulder_boulder_law},
+                        std::pair{&cs.boulder_wall, &cs.boulder_wall_law},
+                        std::pair{&cs.boulder_dam, &cs.boulder_dam_law}})
+    contact_from(ct.all(), *p, *law);
+  contact_from(ct.boulder_boulder(), cs.boulder_boulder, cs.boulder_boulder_law);
+  contact_from(ct.boulder_wall(), cs.boulder_wall, cs.boulder_wall_law);
+  contact_from(ct.boulder_dam(), cs.boulder_dam, cs.boulder_dam_law);
 
   const v1::Numerics& n = c.numerics();
   NumericsSettings& nu = s.numerics;
@@ -551,9 +571,12 @@ v1::Case to_proto(const CaseSettings& s) {
   w->set_drag_on_structure(fl.drag_on_structure);
   w->set_deposit_drag_factor(fl.deposit_drag_factor);
 
-  contact_to(s.contact.boulder_boulder, c.mutable_contact()->mutable_boulder_boulder());
-  contact_to(s.contact.boulder_wall, c.mutable_contact()->mutable_boulder_wall());
-  contact_to(s.contact.boulder_dam, c.mutable_contact()->mutable_boulder_dam());
+  contact_to(s.contact.boulder_boulder, s.contact.boulder_boulder_law,
+             c.mutable_contact()->mutable_boulder_boulder());
+  contact_to(s.contact.boulder_wall, s.contact.boulder_wall_law,
+             c.mutable_contact()->mutable_boulder_wall());
+  contact_to(s.contact.boulder_dam, s.contact.boulder_dam_law,
+             c.mutable_contact()->mutable_boulder_dam());
   v1::Numerics* n = c.mutable_numerics();
   const NumericsSettings& nu = s.numerics;
   n->set_time_step_s(nu.time_step_s);

@@ -114,12 +114,12 @@ CriticalStep HertzMindlin::critical_step(const Params& p, const PairInertia& m) 
   const double zeta = std::sqrt(5.0 / 6.0) * p.damping_beta;
   const double wn = std::sqrt(2.0 * p.effective_modulus * a * m.inv_mass_sum);
   out.dt_s = central_difference_critical_step(wn, zeta);
-  out.mode = "normal (Hertz)";
+  out.mode = "Hertz normal";
   const double wt = std::sqrt(8.0 * p.effective_shear_modulus * a * m.rotation_sum);
   const double dtt = central_difference_critical_step(wt, zeta);
   if (dtt < out.dt_s) {
     out.dt_s = dtt;
-    out.mode = "tangential (Mindlin)";
+    out.mode = "Mindlin tangential";
   }
   return out;
 }

@@ -41,11 +41,27 @@ struct BoulderSettings {
   bool fed() const { return supply_duration_s > 0.0; }
 };
 
+// Which law a pair of materials uses, and Hertz-Mindlin's data (case contact.*.law).
+enum class ContactLawKind : std::uint8_t { kLinearSpringDashpot = 0, kHertzMindlin = 1 };
+struct PairLaw {
+  ContactLawKind law = ContactLawKind::kLinearSpringDashpot;
+  // Hertz-Mindlin only: the boulder's modulus and Poisson's ratio, the other body's (0 and -2:
+  // the boulder's), the restitution of a normal impact, the speed the step is set for. Friction
+  // and rolling resistance are the pair's ContactParams'.
+  double youngs_modulus_pa = 5.0e10;
+  double poisson_ratio = 0.25;
+  double other_youngs_modulus_pa = 0.0;
+  double other_poisson_ratio = -2.0;
+  double restitution = 0.5;
+  double reference_speed_m_per_s = 5.0;
+};
+
 // Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
 struct ContactSettings {
   ContactParams boulder_boulder = paper_contact_law();
   ContactParams boulder_wall = paper_contact_law();
   ContactParams boulder_dam = paper_contact_law();
+  PairLaw boulder_boulder_law, boulder_wall_law, boulder_dam_law;
 };
 
 struct NumericsSettings {

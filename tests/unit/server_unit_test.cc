@@ -718,5 +718,71 @@ TEST(CaseMapping, ContactOnsetReachesTheSceneAndTheNormalizedCase) {
   EXPECT_FALSE(parse_case_json(R"({"numerics": {"contact_onset": "SMOOTH"}})").ok());
 }
 
+// contact.*.law = HERTZ_MINDLIN reaches the scene's law table with the pair's moduli (the dam's
+// pair with steel's), comes back in the normalized case, runs, and is refused with a field named
+// where the law cannot hold (cohesion, EXACT onset, a restitution of 0).
+TEST(CaseMapping, AHertzMindlinPairReachesTheSceneAndTheNormalizedCase) {
+  auto c = parse_case_json(R"({
+    "flume": {"length_m": 1.0},
+    "boulders": {"count": 30, "release_distance_m": 0.5},
+    "flow": {"enabled": false},
+    "numerics": {"threads": 1},
+    "contact": {
+      "all": {"law": "HERTZ_MINDLIN", "youngs_modulus_pa": 5e10, "poisson_ratio": 0.25,
+              "restitution": 0.5, "friction": 0.5},
+      "boulder_dam": {"other_youngs_modulus_pa": 2.1e11, "other_poisson_ratio": 0.3},
+      "boulder_wall": {"law": "LINEAR_SPRING_DASHPOT"}}})");
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  std::vector<Violation> v;
+  const CaseSettings s = to_settings(*c, &v);
+  ASSERT_TRUE(v.empty()) << v.front().field;
+  auto scene = build_case(s);
+  ASSERT_TRUE(scene.ok()) << scene.error().to_string();
+  const ContactLawTable& laws = scene->world->laws();
+  EXPECT_EQ(laws.law_index(kBoulderMaterial, kBoulderMaterial), 1u);
+  EXPECT_EQ(laws.law_index(kBoulderMaterial, kWallMaterial), 0u);
+  EXPECT_EQ(laws.law_index(kBoulderMaterial, kDamMaterial), 1u);
+  const auto& bb = laws.params<HertzMindlin>(laws.slot(kBoulderMaterial, kBoulderMaterial));
+  const auto& bd = laws.params<HertzMindlin>(laws.slot(kBoulderMaterial, kDamMaterial));
+  EXPECT_NEAR(bb.effective_modulus, 5e10 / (2.0 * (1.0 - 0.25 * 0.25)), 1.0);
+  EXPECT_NEAR(bd.effective_modulus, 1.0 / ((1.0 - 0.0625) / 5e10 + (1.0 - 0.09) / 2.1e11), 1.0);
+  EXPECT_EQ(bb.friction, 0.5);
+  EXPECT_NEAR(hertz_law_restitution(bb.damping_beta), 0.5, 1e-6);
+  EXPECT_NE(scene->world->time_step().limited_by.find("Mindlin"), std::string::npos)
+      << scene->world->time_step().limited_by;
+  RunOptions o;
+  o.end_time_s = 0.05;
+  EXPECT_TRUE(scene->world->run(o, nullptr).ok());
+
+  const v1::Case back = to_proto(s);
+  EXPECT_EQ(back.contact().boulder_boulder().law(), v1::HERTZ_MINDLIN);
+  EXPECT_EQ(back.contact().boulder_dam().other_youngs_modulus_pa(), 2.1e11);
+  EXPECT_FALSE(back.contact().boulder_wall().has_youngs_modulus_pa());  // a linear pair as it was
+  const CaseSettings again = to_settings(back, &v);
+  EXPECT_EQ(again.contact.boulder_dam_law.other_youngs_modulus_pa, 2.1e11);
+  EXPECT_EQ(again.contact.boulder_boulder_law.restitution, 0.5);
+
+  CaseSettings bad = s;
+  bad.contact.boulder_boulder.cohesion = 1.0;
+  auto errors = validate_case(bad);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "contact.boulder_boulder.cohesion_n");
+  bad = s;
+  bad.numerics.contact_onset = ContactOnset::kExact;
+  errors = validate_case(bad);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "numerics.contact_onset");
+  auto zero =
+      parse_case_json(R"({"contact": {"all": {"law": "HERTZ_MINDLIN", "restitution": 0}}})");
+  ASSERT_TRUE(zero.ok());
+  v.clear();
+  check_fields(*zero, &v);  // the field's range, as the service checks a case
+  ASSERT_FALSE(v.empty());
+  EXPECT_NE(v.front().field.find("restitution"), std::string::npos) << v.front().field;
+  errors = validate_case(to_settings(*zero, nullptr));  // and the engine's own check
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "contact.boulder_boulder.restitution");
+}
+
 }  // namespace
 }  // namespace sabodem::server

@@ -58,6 +58,9 @@ class Executor {
     (void)job;
     return false;
   }
+  // The cores a member runs on when the executor, not this server, decides (Slurm's
+  // --cpus-per-task); 0: the server's own core budget (ServerInfo.cores_per_job).
+  virtual int cores_per_member() const { return 0; }
 };
 
 }  // namespace sabodem::server

@@ -232,7 +232,9 @@ grpc::Status SimulationService::GetServerInfo(grpc::ServerContext* ctx,
   char host[256] = {};
   if (::gethostname(host, sizeof(host) - 1) == 0) resp->set_host(host);
   resp->set_workers(jobs_.workers());
-  resp->set_cores_per_job(jobs_.core_budget());
+  // a Slurm member runs on the cores sbatch gave it, not on this server's
+  const int executor_cores = jobs_.executor().cores_per_member();
+  resp->set_cores_per_job(executor_cores > 0 ? executor_cores : jobs_.core_budget());
   resp->set_max_queue(static_cast<std::int64_t>(l.max_queue));
   resp->set_max_elements(static_cast<std::int64_t>(l.max_elements));
   resp->set_max_steps(l.max_steps);

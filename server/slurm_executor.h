@@ -8,6 +8,7 @@
 // record holds the array's id, and the server follows the tasks again when it starts.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -43,6 +44,7 @@ class SlurmExecutor : public Executor {
   std::string name() const override { return "slurm"; }
   MembersOutcome run(const ExecutorJob& job) override;
   bool runs_on_without_server(const v1::Job& job) const override;
+  int cores_per_member() const override { return std::max(1, o_.cpus_per_task); }
 
   // What squeue says of the tasks of the arrays this server follows.
   struct TaskState {

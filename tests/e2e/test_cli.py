@@ -119,7 +119,7 @@ class Cli(unittest.TestCase):
         srv.stop(signal.SIGKILL)   # the server dies under the watcher ...
         time.sleep(1.0)
         srv.start()                # ... and comes back on the same data
-        out, err = watch.communicate(timeout=120)
+        out, err = watch.communicate(timeout=300)  # slow machines under load: 124 s seen
         # it reconnected, and the job went on from its checkpoint to the end
         self.assertEqual(watch.returncode, 0, err)
         self.assertIn("SUCCEEDED", err)

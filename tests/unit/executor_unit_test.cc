@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "server/job_checkpoint.h"
+#include "server/local_executor.h"
 #include "server/slurm_executor.h"
 #include "server/subprocess.h"
 
@@ -43,6 +44,15 @@ TEST(SlurmStates, EndedAndStillToEnd) {
   for (const char* s : {"PENDING", "RUNNING", "CONFIGURING", "COMPLETING", "SUSPENDED", "REQUEUED",
                         "RESIZING", "SOMETHING_NEW"})
     EXPECT_FALSE(slurm_state_final(s)) << s;
+}
+
+// ServerInfo.cores_per_job: a Slurm member runs on --slurm-cpus-per-task cores, a local one on the
+// server's core budget (0 here: the job manager's)
+TEST(Executors, CoresPerMemberAreSlurmsOrTheServersBudget) {
+  SlurmOptions o;
+  o.cpus_per_task = 4;
+  EXPECT_EQ(SlurmExecutor(o).cores_per_member(), 4);
+  EXPECT_EQ(LocalExecutor().cores_per_member(), 0);
 }
 
 TEST(MemberOutcomeFile, RoundTripsAndRefusesAnotherBuildOrDamage) {

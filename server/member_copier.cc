@@ -27,14 +27,19 @@ Result<RecordLog*> MemberCopier::input(int k, bool finished) {
   if (!in.log) {
     in.log = std::make_unique<RecordLog>();
     s = finished ? in.log->open(path, false) : in.log->follow(path);
-    in.whole = finished;
   } else if (finished && !in.whole) {
     s = in.log->open(path, false);  // every record, damaged stretches skipped and reported
-    in.whole = true;
   } else if (!finished) {
     s = in.log->refresh();
   }
-  if (!s) return s.error();
+  if (!s) {
+    // read again from the start at the next poll: a log that could not be read must not pass
+    // for a whole one with no records (its member's loads would be skipped)
+    in.log.reset();
+    in.whole = false;
+    return s.error();
+  }
+  in.whole = finished;
   return in.log.get();
 }
 
@@ -45,8 +50,13 @@ Result<bool> MemberCopier::copy(const std::vector<bool>& finished) {
     std::size_t left = loads_->size();
     while (member_ < members_ && done(member_)) {
       auto l = input(member_, true);
-      if (!l || left < (*l)->size()) break;
+      if (!l) {  // cannot tell where the job's logs stand yet: again at the next poll
+        member_ = 0;
+        return false;
+      }
+      if (left < (*l)->size()) break;
       left -= (*l)->size();
+      loads_in_[static_cast<std::size_t>(member_)].log.reset();  // copied: no descriptor kept
       ++member_;
     }
     copied_ = left;
@@ -74,6 +84,7 @@ Result<bool> MemberCopier::copy(const std::vector<bool>& finished) {
       }
     }
     if (!done(member_) || copied_ < n) break;
+    loads_in_[static_cast<std::size_t>(member_)].log.reset();  // copied: no descriptor kept
     ++member_;
     copied_ = 0;
   }

@@ -186,20 +186,35 @@ Status RecordLog::follow(const std::string& path) {
 
 Status RecordLog::refresh() {
   std::lock_guard<std::mutex> lock(mu_);
-  if (fd_ < 0) {
-    fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) return errno == ENOENT ? Status{} : io_error("cannot open", path_);
-  }
+  // opened again by path at every call: the file may have been replaced (a task that runs again
+  // writes it anew), and on a network file system a fresh open is what shows another node's
+  // latest writes
+  const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT ? Status{} : io_error("cannot open", path_);
   struct stat st {};
-  if (::fstat(fd_, &st) != 0) return io_error("cannot stat", path_);
+  if (::fstat(fd, &st) != 0) {
+    ::close(fd);
+    return io_error("cannot stat", path_);
+  }
   const auto file_size = static_cast<std::uint64_t>(st.st_size);
-  std::string buf;
-  const char* why = "";
+  struct stat old {};
+  const bool same_file =
+      fd_ >= 0 && ::fstat(fd_, &old) == 0 && old.st_ino == st.st_ino && old.st_dev == st.st_dev;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = fd;
+  if (!same_file || file_size < end_) {
+    // another file, or this one cut shorter: what was indexed is not there any more
+    offsets_.clear();
+    damage_.clear();
+    end_ = 0;
+  }
   // a stretch open() took for damage at the end may have been a record being written
   if (!damage_.empty() && damage_.back().offset + damage_.back().bytes == end_) {
     end_ = damage_.back().offset;
     damage_.pop_back();
   }
+  std::string buf;
+  const char* why = "";
   while (end_ < file_size) {
     const std::int64_t len = whole_record_at(fd_, end_, file_size, 1u << 30, buf, &why);
     if (len < 0) break;

@@ -34,9 +34,10 @@ class RecordLog {
   // Read-only: the file is never changed; a missing file is an empty log.
   Status open(const std::string& path, bool writable);
   // A reader of a log another process appends to. follow() indexes it from its start (a missing
-  // file is an empty log, opened once it exists); refresh() indexes the records written since,
-  // reading only past the last one it knows, so that following a log costs its new bytes, not a
-  // rescan. Both stop at the first record that is not whole (being written, or damaged: open()
+  // file is an empty log, opened once it exists); refresh() opens it again by path and indexes
+  // the records written since, reading only past the last one it knows, so that following a log
+  // costs its new bytes, not a rescan. A file replaced or cut shorter is indexed again from its
+  // start. Both stop at the first record that is not whole (being written, or damaged: open()
   // reads past damage once the writer has finished).
   Status follow(const std::string& path);
   Status refresh();

@@ -137,37 +137,50 @@ Result<std::string> SlurmExecutor::submit_array(JobEntry& e, int members) const 
 }
 
 SlurmExecutor::TaskBoard SlurmExecutor::read_tasks(const std::string& batch) {
-  std::lock_guard<std::mutex> lock(queue_mu_);
   // one squeue for every array this server follows, at most twice a poll: 64 followed jobs cost
-  // slurmctld one query, not 64
-  const auto now = std::chrono::steady_clock::now();
-  const bool fresh = queue_.queried && queue_.batches.count(batch) > 0 &&
-                     now - queue_at_ < std::chrono::duration<double>(0.5 * o_.poll_s);
-  if (!fresh) {
-    std::string ids;
-    for (const auto& [b, n] : followed_) ids += (ids.empty() ? "" : ",") + b;
-    if (followed_.count(batch) == 0) ids += (ids.empty() ? "" : ",") + batch;
-    TaskBoard board;
-    auto q = run_process(
-        {command("squeue"), "-h", "-r", "--states=all", "-j", ids, "-o", "%i|%T|%r"}, 30.0);
-    board.queried = q && q->exit_code == 0;
-    if (board.queried) {
-      std::istringstream in(q->out);
-      std::string line;
-      while (std::getline(in, line)) {
-        const auto a = line.find('|'), b = line.find('|', a + 1);
-        if (a == std::string::npos || b == std::string::npos) continue;
-        board.tasks[trimmed(line.substr(0, a))] = {trimmed(line.substr(a + 1, b - a - 1)),
-                                                   trimmed(line.substr(b + 1))};
-      }
-      for (const auto& [b, n] : followed_) board.batches.insert(b);
-      board.batches.insert(batch);
-    } else {
-      board.error = q ? first_line(q->err) : std::string(q.error().message);
-    }
-    queue_ = std::move(board);
-    queue_at_ = now;
+  // slurmctld one query, not 64. One query at a time, run without the lock; the jobs that ask
+  // meanwhile take its answer.
+  std::unique_lock<std::mutex> lock(queue_mu_);
+  const auto max_age = std::chrono::duration<double>(0.5 * o_.poll_s);
+  for (;;) {
+    if (queue_.batches.count(batch) > 0 && Clock::now() - queue_at_ < max_age) return queue_;
+    if (!querying_) break;
+    queue_done_.wait(lock);
   }
+  querying_ = true;
+  std::set<std::string> asked = {batch};
+  for (const auto& [b, n] : followed_) asked.insert(b);
+  lock.unlock();
+
+  std::string ids;
+  for (const std::string& b : asked) ids += (ids.empty() ? "" : ",") + b;
+  TaskBoard board;
+  auto q = run_process({command("squeue"), "-h", "-r", "--states=all", "-j", ids, "-o", "%i|%T|%r"},
+                       30.0);
+  // squeue asked for one array Slurm has forgotten (purged after MinJobAge) exits 1 with
+  // "Invalid job id specified": an answer, that it knows no such task
+  const bool forgotten =
+      q && q->exit_code != 0 && q->err.find("Invalid job id") != std::string::npos;
+  board.queried = q && (q->exit_code == 0 || forgotten);
+  if (board.queried) {
+    std::istringstream in(q->out);
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto a = line.find('|'), b = line.find('|', a + 1);
+      if (a == std::string::npos || b == std::string::npos) continue;
+      board.tasks[trimmed(line.substr(0, a))] = {trimmed(line.substr(a + 1, b - a - 1)),
+                                                 trimmed(line.substr(b + 1))};
+    }
+  } else {
+    board.error = q ? first_line(q->err) : std::string(q.error().message);
+  }
+  board.batches = std::move(asked);  // a failed query is kept as long: no query storm
+
+  lock.lock();
+  queue_ = std::move(board);
+  queue_at_ = Clock::now();  // the answer's age counts from when it came
+  querying_ = false;
+  queue_done_.notify_all();
   return queue_;
 }
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <map>
 #include <mutex>
 #include <set>
@@ -67,6 +68,8 @@ class SlurmExecutor : public Executor {
 
   SlurmOptions o_;
   std::mutex queue_mu_;
+  std::condition_variable queue_done_;   // a query has answered
+  bool querying_ = false;                // a squeue is under way
   std::map<std::string, int> followed_;  // arrays being followed -> followers
   TaskBoard queue_;
   std::chrono::steady_clock::time_point queue_at_{};

@@ -218,6 +218,14 @@ std::vector<Error> validate_case(const CaseSettings& c) {
            "must be in (-1, 0.5]", law->poisson_ratio);
     v.need(law->youngs_modulus_pa > 0.0, prefix + "youngs_modulus_pa", "must be > 0",
            law->youngs_modulus_pa);
+    // 0 and -2 are "absent: the boulder's" (PairLaw)
+    v.need(law->other_youngs_modulus_pa == 0.0 ||
+               (law->other_youngs_modulus_pa > 0.0 && std::isfinite(law->other_youngs_modulus_pa)),
+           prefix + "other_youngs_modulus_pa", "must be > 0 and finite",
+           law->other_youngs_modulus_pa);
+    v.need(law->other_poisson_ratio == -2.0 ||
+               (law->other_poisson_ratio > -1.0 && law->other_poisson_ratio <= 0.5),
+           prefix + "other_poisson_ratio", "must be in (-1, 0.5]", law->other_poisson_ratio);
     v.add(hertz_mindlin_params(*linear, *law).validate(prefix));
   }
 

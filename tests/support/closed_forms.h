@@ -94,7 +94,8 @@ inline HertzImpact hertz_impact(double beta) {
   return out;
 }
 
-// beta of a coefficient of restitution, as HertzMindlin sets its dashpot from it.
+// Tsuji's closed-form beta of a coefficient of restitution (exact for the unclipped linear law;
+// HertzMindlin does not use it: it bisects on its own impact, and the tests print the difference).
 inline double restitution_beta(double e) {
   if (e >= 1.0) return 0.0;
   const double l = std::log(e);

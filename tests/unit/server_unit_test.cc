@@ -224,6 +224,19 @@ TEST(RecordLog, AFollowerReadsOnlyWholeRecordsAsTheyArrive) {
   ASSERT_TRUE(opened.refresh().ok());
   EXPECT_EQ(opened.size(), 5u);
   EXPECT_TRUE(opened.damage().empty());
+  // the writer starts the log again (a task run a second time): the reader indexes it anew
+  // rather than keep records that are not there any more
+  writer.close();
+  std::filesystem::remove(path);
+  RecordLog again;
+  ASSERT_TRUE(again.open(path, true).ok());
+  ASSERT_TRUE(again.append("new").ok());
+  ASSERT_TRUE(follower.refresh().ok());
+  ASSERT_EQ(follower.size(), 1u);
+  EXPECT_EQ((*follower.read(0, 1))[0], "new");
+  ASSERT_TRUE(again.truncate(0).ok());  // the same file cut shorter
+  ASSERT_TRUE(follower.refresh().ok());
+  EXPECT_EQ(follower.size(), 0u);
 }
 
 TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {

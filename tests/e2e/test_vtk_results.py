@@ -192,9 +192,15 @@ class VtkResults(unittest.TestCase):
                                     capture_output=True).returncode == 0
         if pvbatch and xvfb and has_module:
             png = os.path.join(self.tmp, "view.png")
-            p = subprocess.run([xvfb, "-a", "-s", "-screen 0 1280x1024x24", pvbatch, script,
-                                "--screenshot", png, "--size", "640x360"],
-                               capture_output=True, text=True, timeout=180)
+            # xvfb-run can hand pvbatch a display before its Xvfb accepts connections on a
+            # loaded machine ("bad X server connection", exit 134; seen 2 in 4 runs beside a
+            # sanitizer build): the virtual X server's start, not the script, so it is tried again
+            for attempt in range(3):
+                p = subprocess.run([xvfb, "-a", "-s", "-screen 0 1280x1024x24", pvbatch, script,
+                                    "--screenshot", png, "--size", "640x360"],
+                                   capture_output=True, text=True, timeout=180)
+                if "bad X server connection" not in p.stdout + p.stderr:
+                    break
             self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
             with open(png, "rb") as f:
                 head = f.read(24)

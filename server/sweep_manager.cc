@@ -199,8 +199,11 @@ v1::Sweep SweepManager::live(const Entry& e) {
   v1::Sweep s = e.record;
   if (e.final) return s;
   int running = 0, finals = 0, succeeded = 0, started = 0;
-  for (v1::SweepPoint& p : *s.mutable_points()) {
-    if (!p.job_id().empty()) {
+  for (int k = 0; k < s.points_size(); ++k) {
+    v1::SweepPoint& p = *s.mutable_points(k);
+    if (k == e.submitting) {
+      ++started;  // its job is being made: neither waiting nor ended
+    } else if (!p.job_id().empty()) {
       ++started;
       if (auto je = jobs_.find(p.job_id())) {
         const v1::Job j = je->snapshot();
@@ -292,9 +295,11 @@ bool SweepManager::feed_once() {
       const std::string request = id + ".p" + std::to_string(k);
       const v1::Case c = e.cases[static_cast<std::size_t>(k)];
       // the job manager's submit builds the point's scene: not under the sweeps' lock
+      e.submitting = k;
       mu_.unlock();
       auto sub = jobs_.submit(request, c);
       mu_.lock();
+      e.submitting = -1;
       p = e.record.mutable_points(k);  // the record is only changed by this thread
       if (sub) {
         p->set_job_id(sub->job.id());

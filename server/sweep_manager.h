@@ -53,6 +53,10 @@ class SweepManager {
     std::vector<v1::Case> cases;  // by point
     bool cancel = false;
     bool final = false;
+    // The point whose job the feeder is submitting with mu_ let go (-1: none). It has no job id
+    // yet but is not waiting either: live() must not call it cancelled, or a cancelled sweep
+    // could read CANCELLED while the job being submitted for it is about to start.
+    int submitting = -1;
   };
   v1::Sweep live(const Entry& e);  // mu_ held
   // The sweep an earlier submission with this request id made (mu_ held): nothing for a new id,

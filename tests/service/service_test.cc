@@ -345,26 +345,37 @@ TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
   auto stalled = stub_->StreamLoads(&stalled_ctx, sr);
   std::vector<std::thread> readers;
   std::vector<std::size_t> got(19, 0);
+  std::vector<std::string> ended(19);  // how each reader's stream ended
   std::atomic<int> gaps{0};
   for (int k = 0; k < 19; ++k)
     readers.emplace_back([&, k] {
       auto stub = Simulation::NewStub(fresh_channel(server_->address()));
       grpc::ClientContext c;
+      // 20 channels connect at once beside a busy engine (minutes under the sanitizers): a
+      // reader waits for its connection instead of failing the call at the first try
+      c.set_wait_for_ready(true);
       v1::StreamLoadsRequest req;
       req.set_id(job.id());
       req.set_with_members(true);
       auto r = stub->StreamLoads(&c, req);
       v1::LoadBatch b;
       std::int64_t next = 0;
+      bool at_end = false;
       while (r->Read(&b)) {
         for (const auto& s : b.samples()) {
           if (s.seq() != next) ++gaps;
           next = s.seq() + 1;
         }
         got[k] = static_cast<std::size_t>(next);
-        if (b.end_of_stream()) break;
+        if (b.end_of_stream()) {
+          at_end = true;
+          break;
+        }
       }
-      r->Finish();
+      const grpc::Status st = r->Finish();
+      ended[k] = at_end ? "end_of_stream"
+                        : "no end_of_stream, status " + std::to_string(st.error_code()) + ": " +
+                              st.error_message();
     });
   const v1::Job j = wait_for(job.id(), final, 300);
   for (auto& t : readers) t.join();
@@ -377,7 +388,9 @@ TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
       "(%.0f %%)\n",
       base, with, 100.0 * with / base);
   EXPECT_EQ(gaps.load(), 0);
-  for (std::size_t n : got) EXPECT_EQ(static_cast<std::int64_t>(n), j.progress().load_samples());
+  for (std::size_t k = 0; k < got.size(); ++k)
+    EXPECT_EQ(static_cast<std::int64_t>(got[k]), j.progress().load_samples())
+        << "reader " << k << ": " << ended[k] << " (see " << dir_ << "/server.log)";
   // a stalled reader must not hold the engine back; 2 cores are shared with 20 readers here, so
   // the bound is loose: blocking would show as a job that never finishes, not as 10 % less speed
   EXPECT_GT(with, 0.4 * base);

@@ -221,7 +221,8 @@ TEST_F(SweepsInASmallQueue, PointsWaitForRoomAndLeaveHalfTheQueueToOthers) {
   EXPECT_GE(waiting, 1);  // one running, one queued at most: the rest wait in the sweep
   v1::Job single;
   EXPECT_TRUE(submit(small_case(0.1), &single).ok());  // room beside the sweep
-  s = wait_sweep(s.id(), sweep_final, 180);
+  // one point after the other: 3.5 s here natively, 160-220 s under the sanitizers
+  s = wait_sweep(s.id(), sweep_final, 600);
   EXPECT_EQ(s.state(), v1::SUCCEEDED);
   EXPECT_EQ(wait_for(single.id(), final).state(), v1::SUCCEEDED);
 }

@@ -27,8 +27,7 @@ class MemberCopier {
   // anything was copied; an error is the job's failure.
   Result<bool> copy(const std::vector<bool>& finished);
 
-  int member() const { return member_; }  // being copied; members() when all are
-  int members() const { return members_; }
+  int member() const { return member_; }     // being copied; the member count when all are
   double last_t() const { return last_t_; }  // sim time of the last sample copied
 
  private:

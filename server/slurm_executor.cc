@@ -136,14 +136,15 @@ Result<std::string> SlurmExecutor::submit_array(JobEntry& e, int members) const 
   return batch;
 }
 
-SlurmExecutor::TaskBoard SlurmExecutor::read_tasks(const std::string& batch) {
+std::shared_ptr<const SlurmExecutor::TaskBoard> SlurmExecutor::read_tasks(
+    const std::string& batch) {
   // one squeue for every array this server follows, at most twice a poll: 64 followed jobs cost
   // slurmctld one query, not 64. One query at a time, run without the lock; the jobs that ask
   // meanwhile take its answer.
   std::unique_lock<std::mutex> lock(queue_mu_);
   const auto max_age = std::chrono::duration<double>(0.5 * o_.poll_s);
   for (;;) {
-    if (queue_.batches.count(batch) > 0 && Clock::now() - queue_at_ < max_age) return queue_;
+    if (queue_->batches.count(batch) > 0 && Clock::now() - queue_at_ < max_age) return queue_;
     if (!querying_) break;
     queue_done_.wait(lock);
   }
@@ -154,7 +155,8 @@ SlurmExecutor::TaskBoard SlurmExecutor::read_tasks(const std::string& batch) {
 
   std::string ids;
   for (const std::string& b : asked) ids += (ids.empty() ? "" : ",") + b;
-  TaskBoard board;
+  auto answer = std::make_shared<TaskBoard>();
+  TaskBoard& board = *answer;
   auto q = run_process({command("squeue"), "-h", "-r", "--states=all", "-j", ids, "-o", "%i|%T|%r"},
                        30.0);
   // squeue asked for one array Slurm has forgotten (purged after MinJobAge) exits 1 with
@@ -177,16 +179,22 @@ SlurmExecutor::TaskBoard SlurmExecutor::read_tasks(const std::string& batch) {
   board.batches = std::move(asked);  // a failed query is kept as long: no query storm
 
   lock.lock();
-  queue_ = std::move(board);
+  queue_ = std::move(answer);
   queue_at_ = Clock::now();  // the answer's age counts from when it came
   querying_ = false;
   queue_done_.notify_all();
   return queue_;
 }
 
-void SlurmExecutor::follow(const std::string& batch, int delta) {
-  std::lock_guard<std::mutex> lock(queue_mu_);
-  if ((followed_[batch] += delta) <= 0) followed_.erase(batch);
+SlurmExecutor::Following::Following(SlurmExecutor& x, std::string batch)
+    : x_(x), batch_(std::move(batch)) {
+  std::lock_guard<std::mutex> lock(x_.queue_mu_);
+  ++x_.followed_[batch_];
+}
+
+SlurmExecutor::Following::~Following() {
+  std::lock_guard<std::mutex> lock(x_.queue_mu_);
+  if (--x_.followed_[batch_] <= 0) x_.followed_.erase(batch_);
 }
 
 namespace {
@@ -272,18 +280,18 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
   } else {
     spdlog::info("job {}: following its Slurm job array {} again", id, batch);
   }
-  follow(batch, +1);
-  struct Unfollow {
-    SlurmExecutor* x;
-    const std::string& b;
-    ~Unfollow() { x->follow(b, -1); }
-  } unfollow{this, batch};
+  const Following following(*this, batch);
 
   // ---- follow the tasks: Slurm's states, the members' files, their records into the job's ----
   const std::shared_ptr<RecordLog> loads = e.files->loads_writer();
   const std::shared_ptr<RecordLog> snaps = e.files->snapshots_writer();
   MemberCopier copier(dir, members, loads, snaps);
   std::vector<MemberState> states(static_cast<std::size_t>(members));
+  std::vector<std::string> task_ids, dirs;  // Slurm's name of member k's task; its directory
+  for (int k = 0; k < members; ++k) {
+    task_ids.push_back(batch + "_" + std::to_string(k));
+    dirs.push_back(member_dir(dir, k));
+  }
   int settle_polls = 0;  // polls since every member ended, waiting for Slurm to say so
   const double end_time = e.settings.output.end_time_s;
   for (;;) {
@@ -302,15 +310,16 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
       return failed_outcome(v1::CANCELLED, "cancelled (scancel " + batch + ")");
     }
 
-    const TaskBoard board = read_tasks(batch);
+    const std::shared_ptr<const TaskBoard> answer = read_tasks(batch);
+    const TaskBoard& board = *answer;
     if (!board.queried) spdlog::warn("job {}: squeue: {}", id, board.error);
     bool changed = false;
     std::vector<bool> finished(static_cast<std::size_t>(members));
     int done_members = 0, over = 0;
     for (int k = 0; k < members; ++k) {
       MemberState& f = states[static_cast<std::size_t>(k)];
-      changed |= update_member(f, k, member_dir(dir, k), batch + "_" + std::to_string(k), board,
-                               o_.poll_s);
+      const auto kk = static_cast<std::size_t>(k);
+      changed |= update_member(f, k, dirs[kk], task_ids[kk], board, o_.poll_s);
       finished[static_cast<std::size_t>(k)] = f.finished;
       done_members += f.finished ? 1 : 0;
       over += f.finished || f.failed ? 1 : 0;
@@ -363,7 +372,7 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
       // half a minute of polls
       bool slurm_final = true;
       for (int k = 0; k < members; ++k) {
-        auto it = board.tasks.find(batch + "_" + std::to_string(k));
+        auto it = board.tasks.find(task_ids[static_cast<std::size_t>(k)]);
         slurm_final =
             slurm_final && (it == board.tasks.end() || slurm_state_final(it->second.state));
       }
@@ -382,7 +391,7 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
   MembersOutcome out;
   const std::string fingerprint = checkpoint_fingerprint(job.case_text);
   for (int k = 0; k < members; ++k) {
-    auto bytes = read_file(member_dir(dir, k) + "/member.bin");
+    auto bytes = read_file(dirs[static_cast<std::size_t>(k)] + "/member.bin");
     auto m =
         bytes ? decode_member_outcome(*bytes, fingerprint) : Result<MemberOutcome>(bytes.error());
     if (!m)

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <string>
@@ -62,16 +63,28 @@ class SlurmExecutor : public Executor {
   std::string command(const std::string& name) const;
   // sbatch of the job's array (members/, member.sbatch); the array's id.
   Result<std::string> submit_array(JobEntry& e, int members) const;
-  // squeue's word on `batch`'s tasks: one query shared by every job this server follows.
-  TaskBoard read_tasks(const std::string& batch);
-  void follow(const std::string& batch, int delta);
+  // squeue's word on `batch`'s tasks: one query shared by every job this server follows (the
+  // same board for all of them until the next query: shared, not copied per job and poll).
+  std::shared_ptr<const TaskBoard> read_tasks(const std::string& batch);
+  // `batch` is in the shared query while its Following lives.
+  class Following {
+   public:
+    Following(SlurmExecutor& x, std::string batch);
+    ~Following();
+    Following(const Following&) = delete;
+    Following& operator=(const Following&) = delete;
+
+   private:
+    SlurmExecutor& x_;
+    std::string batch_;
+  };
 
   SlurmOptions o_;
   std::mutex queue_mu_;
   std::condition_variable queue_done_;   // a query has answered
   bool querying_ = false;                // a squeue is under way
   std::map<std::string, int> followed_;  // arrays being followed -> followers
-  TaskBoard queue_;
+  std::shared_ptr<const TaskBoard> queue_ = std::make_shared<TaskBoard>();
   std::chrono::steady_clock::time_point queue_at_{};
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 
 #include "engine/core/math.h"
 #include "engine/core/stability.h"
@@ -79,9 +81,9 @@ double hertz_law_restitution(double beta) {
   return 0.0;
 }
 
-double hertz_damping_beta(double restitution) {
-  if (!(restitution < 1.0)) return 0.0;
-  if (!(restitution > 0.0)) return std::numeric_limits<double>::infinity();
+namespace {
+
+double bisect_damping_beta(double restitution) {
   double lo = 0.0, hi = 1.0;
   while (hertz_law_restitution(hi) > restitution && hi < 1e6) {
     lo = hi;
@@ -92,6 +94,25 @@ double hertz_damping_beta(double restitution) {
     (hertz_law_restitution(mid) > restitution ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+double hertz_damping_beta(double restitution) {
+  if (!(restitution < 1.0)) return 0.0;
+  if (!(restitution > 0.0)) return std::numeric_limits<double>::infinity();
+  // a few values per process (one per material pair of the cases it has seen): bounded anyway
+  static std::mutex mu;
+  static std::map<double, double> known;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (auto it = known.find(restitution); it != known.end()) return it->second;
+  }
+  const double beta = bisect_damping_beta(restitution);  // not under the lock: it takes ~2 ms
+  std::lock_guard<std::mutex> lock(mu);
+  if (known.size() >= 256) known.clear();
+  known.emplace(restitution, beta);
+  return beta;
 }
 
 void HertzMindlinParams::set_restitution(double e) {

@@ -55,9 +55,11 @@ double mindlin_effective_shear_modulus(double e_a, double nu_a, double e_b, doub
 // integrated by RK4 (1e-3 of its time; within 1e-5 of a 100 times finer step). It depends on
 // beta alone: the law's restitution does not depend on the impact speed or the materials.
 double hertz_law_restitution(double beta);
-// The beta whose impact rebounds with `restitution` (bisection on hertz_law_restitution; 0 for
-// e = 1). Tsuji's closed form beta = -ln e / sqrt(ln^2 e + pi^2) is exact for the linear law
-// without the zero-force release, not for this one (it gives e = 0.25 where 0.1 is asked).
+// The beta whose impact rebounds with `restitution` (bisection on hertz_law_restitution, ~2 ms,
+// kept per e for the process: a case is validated, then built, then each ensemble member is
+// built; 0 for e = 1). Tsuji's closed form beta = -ln e / sqrt(ln^2 e + pi^2) is exact for the
+// linear law without the zero-force release, not for this one (it gives e = 0.25 where 0.1 is
+// asked).
 double hertz_damping_beta(double restitution);
 
 class HertzMindlin {
@@ -71,9 +73,12 @@ class HertzMindlin {
   };
 
   struct Coefficients {
-    double sqrt_r = 0.0;     // sqrt(R_eff)
-    double r_eff = 0.0;      // [m]
-    double damping = 0.0;    // 2 sqrt(5/6) beta sqrt(m_eff): c = this * sqrt(S)
+    double sqrt_r = 0.0;   // sqrt(R_eff)
+    double r_eff = 0.0;    // [m]
+    double damping = 0.0;  // 2 sqrt(5/6) beta sqrt(m_eff): c = this * sqrt(S)
+    // sqrt(S_t / S_n) = sqrt(4 G* / E*), the same at every overlap: c_t = c_n times this, one
+    // square root per contact and step fewer
+    double tangential_root = 0.0;
     double rolling_i = 0.0;  // I_eff (rolling dashpot)
   };
 
@@ -82,6 +87,9 @@ class HertzMindlin {
     c.r_eff = m.r_eff;
     c.sqrt_r = std::sqrt(m.r_eff);
     c.damping = 2.0 * std::sqrt(5.0 / 6.0) * p.damping_beta * std::sqrt(m.m_eff);
+    c.tangential_root = p.effective_modulus > 0.0
+                            ? std::sqrt(4.0 * p.effective_shear_modulus / p.effective_modulus)
+                            : 0.0;
     c.rolling_i = m.i_eff;
     return c;
   }
@@ -95,14 +103,15 @@ class HertzMindlin {
     const double d = std::max(0.0, k.overlap);
     const double a = c.sqrt_r * std::sqrt(d);  // contact radius sqrt(R d)
     const double sn = 2.0 * p.effective_modulus * a;
-    const double fn = std::max(0.0, (2.0 / 3.0) * sn * d - c.damping * std::sqrt(sn) * vn);
+    const double cn = c.damping * std::sqrt(sn);
+    const double fn = std::max(0.0, (2.0 / 3.0) * sn * d - cn * vn);
     out.normal_force = fn;
     out.peak_normal_force = fn;
 
     const double st = 8.0 * p.effective_shear_modulus * a;
     const Vec3 vt = k.velocity - vn * n;
     h.shear = rotate_into_tangent_plane(h.shear, n) + vt * dt;
-    const double ct = c.damping * std::sqrt(st);
+    const double ct = cn * c.tangential_root;
     Vec3 ft = -st * h.shear - ct * vt;
     const double cap = p.friction * fn;
     const double ft2 = ft.squaredNorm();

@@ -359,9 +359,15 @@ TEST(FieldRanges, EveryNumericFieldOfACaseHasOne) {
 }
 
 TEST(FieldRanges, EveryShippedCaseIsInsideThem) {
-  for (const char* name : {"flume-1-40.json", "flume-1-40-ensemble.json", "demo-dam.json"}) {
-    auto text = server::read_file(std::string(SABODEM_SOURCE_DIR) + "/cases/" + name);
+  int cases = 0;
+  for (const auto& f :
+       std::filesystem::directory_iterator(std::string(SABODEM_SOURCE_DIR) + "/cases")) {
+    if (f.path().extension() != ".json") continue;
+    const std::string name = f.path().filename().string();
+    auto text = server::read_file(f.path().string());
     ASSERT_TRUE(text.ok()) << name;
+    if (text->find("\"vary\"") != std::string::npos) continue;  // a sweep file, not a case
+    ++cases;
     auto c = server::parse_case_json(*text);
     ASSERT_TRUE(c.ok()) << name << ": " << c.error().to_string();
     std::vector<server::Violation> v;
@@ -369,6 +375,7 @@ TEST(FieldRanges, EveryShippedCaseIsInsideThem) {
     EXPECT_TRUE(v.empty()) << name << ": "
                            << (v.empty() ? "" : v[0].field + " " + v[0].description);
   }
+  EXPECT_GE(cases, 7);
 }
 
 TEST(FieldRanges, Utf8IsCheckedToTheByte) {

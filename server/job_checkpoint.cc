@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "engine/contact/hertz_mindlin.h"
+#include "engine/contact/linear_spring_dashpot.h"
 #include "engine/core/state_archive.h"
 #include "engine/core/version.h"
 #include "server/record_log.h"
@@ -82,11 +84,22 @@ Status same_fingerprint(ArchiveReader& r, const std::string& fingerprint) {
 }  // namespace
 
 std::string checkpoint_fingerprint(const std::string& submitted_case) {
-  // the build: the version, the compiler and the layout of the values the engine copies
+  // the build: the version, the compiler and the layout of the values the engine copies byte
+  // for byte (the contact cache keeps each law's coefficients and history as they are in
+  // memory: a build from a "-dirty" tree with a law's struct changed must not read them)
+  std::string laws;
+  for_each_law_index([&](auto i) {
+    using Law = LawAt<decltype(i)::value>;
+    for (std::size_t n : {sizeof(typename Law::Coefficients), sizeof(typename Law::History),
+                          sizeof(typename Law::Params)}) {
+      laws += laws.empty() ? "/" : ".";
+      laws += std::to_string(n);
+    }
+  });
   std::string f = std::string("sabodem ") + SABODEM_VERSION + " " + git_revision() + "; " +
                   SABODEM_BUILD_ID + "; " + __VERSION__ + "; sizes " +
                   std::to_string(sizeof(void*)) + "/" + std::to_string(sizeof(long double)) + "/" +
-                  std::to_string(sizeof(LoadSummary)) + "; case ";
+                  std::to_string(sizeof(LoadSummary)) + laws + "; case ";
   f += std::to_string(submitted_case.size()) + ":" + std::to_string(fnv1a(submitted_case));
   return f;
 }

@@ -102,8 +102,10 @@ double hertz_damping_beta(double restitution) {
   if (!(restitution < 1.0)) return 0.0;
   if (!(restitution > 0.0)) return std::numeric_limits<double>::infinity();
   // a few values per process (one per material pair of the cases it has seen): bounded anyway
-  static std::mutex mu;
-  static std::map<double, double> known;
+  // never destroyed: a thread still building a case while the process exits must not find
+  // them gone (still reachable from here, so the leak checker does not count them)
+  static std::mutex& mu = *new std::mutex;
+  static std::map<double, double>& known = *new std::map<double, double>;
   {
     std::lock_guard<std::mutex> lock(mu);
     if (auto it = known.find(restitution); it != known.end()) return it->second;

@@ -53,13 +53,14 @@ echo "run.sh: configured and built in $((built - start)) s"
 # Anchored: -L is a regular expression, and a bare "verification" also selects
 # verification-long (minutes natively, far longer under the sanitizers).
 # The unit, verification and fuzz tests compute and time nothing, so they share the two cores
-# (-j2: the sanitizers make them 15-60 times slower, 1316 s of a 2980 s run one at a time on
-# the CI machine of 2026-12-21). The service tests run one at a time: several of them start a
-# server, measure its engine's speed or wait on a queue, and two beside each other would test
-# the machine's load.
+# (-j2: the sanitizers make them 15-60 times slower; one at a time they were 1441 s of a 2980 s
+# run on the CI machine of 2026-12-21). The service tests run one at a time: several of them
+# start a server, measure its engine's speed or wait on a queue, and two beside each other would
+# test the machine's load.
 rc=0
-ctest --test-dir "$tree" --output-on-failure -j2 -L '^(unit|verification|fuzz)$' || rc=$?
-ctest --test-dir "$tree" --output-on-failure -L '^service$' || rc=$?
+ctest --test-dir "$tree" --output-on-failure --no-tests=error -j2 -L '^(unit|verification|fuzz)$' ||
+  rc=$?
+ctest --test-dir "$tree" --output-on-failure --no-tests=error -L '^service$' || rc=$?
 echo "run.sh: tests ran in $((SECONDS - built)) s"
 shopt -s nullglob
 found=("$reports"/report.*)

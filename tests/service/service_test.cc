@@ -354,6 +354,9 @@ TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
       // 20 channels connect at once beside a busy engine (minutes under the sanitizers): a
       // reader waits for its connection instead of failing the call at the first try
       c.set_wait_for_ready(true);
+      // but not forever: a server that died (a sanitizer report aborts it) fails the reader
+      c.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(600));
+      authorize(c);
       v1::StreamLoadsRequest req;
       req.set_id(job.id());
       req.set_with_members(true);

@@ -1,6 +1,7 @@
 // The executors' parts that need no cluster: sbatch argument files, Slurm's state words, a
 // member's result file, and running a command.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,9 @@ namespace sabodem::server {
 namespace {
 
 std::string temp_file(const std::string& name, const std::string& text) {
-  const auto p = std::filesystem::temp_directory_path() / ("sabodem-unit-" + name);
+  // the process id: two build trees' tests may run on one machine at once
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("sabodem-unit-" + std::to_string(::getpid()) + "-" + name);
   std::ofstream(p) << text;
   return p.string();
 }

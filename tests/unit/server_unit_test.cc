@@ -366,7 +366,9 @@ TEST(FieldRanges, EveryShippedCaseIsInsideThem) {
     const std::string name = f.path().filename().string();
     auto text = server::read_file(f.path().string());
     ASSERT_TRUE(text.ok()) << name;
-    if (text->find("\"vary\"") != std::string::npos) continue;  // a sweep file, not a case
+    const auto j = nlohmann::json::parse(*text, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << name << ": not JSON";
+    if (j.contains("vary")) continue;  // a sweep file (a base case and its variations)
     ++cases;
     auto c = server::parse_case_json(*text);
     ASSERT_TRUE(c.ok()) << name << ": " << c.error().to_string();

@@ -106,16 +106,17 @@ def main() -> int:
               flush=True)
 
     print("| deposit drag factor | rolling friction | seed | front (s) | front + 1 s (N) | peak (N) "
-          "| plateau (N) | Eq. 20 | Eq. 21 | Eq. 23 | plateau / design | trapped | passed "
-          "| engine (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| peak, 10 Hz (N) | plateau (N) | Eq. 20 | Eq. 21 | Eq. 23 | plateau / design | trapped "
+          "| passed | engine (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (f, mu, s, err), (_, seed) in zip(rows, [(p, q) for p in args.points for q in seeds]):
         if s is None:
-            print(f"| {f:g} | {mu:g} | {seed} | failed: {' '.join(err)} |||||||||||")
+            print(f"| {f:g} | {mu:g} | {seed} | failed: {' '.join(err)} ||||||||||||")
             continue
         m = s["plateau_by_method_n"]
         print(f"| {f:g} | {mu:g} | {seed} | {s['front_arrival_s']:.2f} "
               f"| {s['load_after_front_n']:.1f} | {s['peak_load_n']:.1f} "
+              f"| {s.get('peak_load_cell_filtered_n', float('nan')):.1f} "
               f"| {s['plateau_load_n']:.1f} | {m['eq20']:.1f} | {m['eq21']:.1f} | {m['eq23']:.1f} "
               f"| {s['design_ratio']:.2f} | {s.get('trapped_boulders', '')} "
               f"| {s.get('passed_boulders', '')} | {s.get('wall_s', 0):.0f} |")

@@ -101,9 +101,9 @@ double bisect_damping_beta(double restitution) {
 double hertz_damping_beta(double restitution) {
   if (!(restitution < 1.0)) return 0.0;
   if (!(restitution > 0.0)) return std::numeric_limits<double>::infinity();
-  // a few values per process (one per material pair of the cases it has seen): bounded anyway
-  // never destroyed: a thread still building a case while the process exits must not find
-  // them gone (still reachable from here, so the leak checker does not count them)
+  // A few values per process (one per material pair of the cases it has seen), bounded anyway.
+  // Never destroyed: a thread still building a case while the process exits must not find
+  // them gone (still reachable from here, so the leak checker does not count them).
   static std::mutex& mu = *new std::mutex;
   static std::map<double, double>& known = *new std::map<double, double>;
   {

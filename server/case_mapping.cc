@@ -438,6 +438,8 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(w, advancing_front, fl.advancing_front);
   TAKE(w, drag_on_structure, fl.drag_on_structure);
   TAKE(w, deposit_drag_factor, fl.deposit_drag_factor);
+  TAKE(w, voidage_drag, fl.voidage_drag);
+  TAKE(w, water_viscosity_pa_s, fl.water_viscosity_pa_s);
 
   const v1::Contact& ct = c.contact();
   ContactSettings& cs = s.contact;
@@ -570,6 +572,8 @@ v1::Case to_proto(const CaseSettings& s) {
   w->set_advancing_front(fl.advancing_front);
   w->set_drag_on_structure(fl.drag_on_structure);
   w->set_deposit_drag_factor(fl.deposit_drag_factor);
+  w->set_voidage_drag(fl.voidage_drag);
+  w->set_water_viscosity_pa_s(fl.water_viscosity_pa_s);
 
   contact_to(s.contact.boulder_boulder, s.contact.boulder_boulder_law,
              c.mutable_contact()->mutable_boulder_boulder());

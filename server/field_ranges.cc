@@ -66,6 +66,7 @@ const std::vector<FieldRange> kRanges = {
     {"sabodem.v1.Flow.capture_speed_mps", 0, 50, kClosed, kClosed},
     {"sabodem.v1.Flow.update_interval_s", 0, 10, kOpen, kClosed},
     {"sabodem.v1.Flow.deposit_drag_factor", 0, 1, kClosed, kClosed},
+    {"sabodem.v1.Flow.water_viscosity_pa_s", 0, 100, kOpen, kClosed},
     // a contact spring stiffer than 1e12 N/m would need a step below 1e-9 s for a 30 mm boulder
     {"sabodem.v1.ContactLaw.normal_stiffness_n_per_m", 0, 1e12, kOpen, kClosed},
     {"sabodem.v1.ContactLaw.tangential_stiffness_n_per_m", 0, 1e12, kClosed, kClosed},

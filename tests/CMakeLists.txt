@@ -27,6 +27,7 @@ sabodem_test(engine_verification verification
     verification/dam_test.cc
     verification/multi_rate_test.cc
     verification/checkpoint_test.cc
+    verification/voidage_drag_test.cc
     support/chute_scene.cc
   LIBS sabodem_engine)
 

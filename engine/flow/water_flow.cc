@@ -44,6 +44,10 @@ Status FlowSettings::validate() const {
        "must be in (0, 10]", update_interval_s},
       {deposit_drag_factor >= 0.0 && deposit_drag_factor <= 1.0, "flow.deposit_drag_factor",
        "must be in [0, 1]", deposit_drag_factor},
+      {!voidage_drag || deposit_drag_factor == 1.0, "flow.deposit_drag_factor",
+       "must be 1 with flow.voidage_drag on (the voidage drag replaces it)", deposit_drag_factor},
+      {water_viscosity_pa_s > 0.0 && water_viscosity_pa_s <= 100.0, "flow.water_viscosity_pa_s",
+       "must be in (0, 100]", water_viscosity_pa_s},
 
   };
   for (const auto& r : rules)
@@ -63,8 +67,40 @@ double submerged_cap_volume(double r, double s) {
   return kPi * s * s * (3.0 * r - s) / 3.0;
 }
 
+double di_felice_exponent(double reynolds) {
+  const double lg = std::log10(std::max(reynolds, 1e-12));
+  return 3.7 - 0.65 * std::exp(-0.5 * (1.5 - lg) * (1.5 - lg));
+}
+
+Seepage seepage_slip(double eps, double area_per_volume, double gradient, double diameter,
+                     double drag_coefficient, double density, double viscosity, double gravity) {
+  Seepage s;
+  if (gradient <= 0.0) return {0.0, di_felice_exponent(0.0)};
+  const double resistance = drag_coefficient * area_per_volume;
+  if (resistance <= 0.0 || eps <= 0.0) return {1e30, 3.7};
+  // a per unit volume x 1/2 rho C_D eps^(2-chi) s^2 = rho g eps J; chi depends on s through Re
+  // only weakly (d chi / d log10 Re <= 0.4), so a few fixed-point passes settle it to 1e-6
+  for (int pass = 0; pass < 6; ++pass) {
+    s.slip_mps = std::sqrt(2.0 * gravity * std::pow(eps, s.chi - 1.0) * gradient / resistance);
+    s.chi = di_felice_exponent(density * eps * s.slip_mps * diameter / viscosity);
+  }
+  s.slip_mps = std::sqrt(2.0 * gravity * std::pow(eps, s.chi - 1.0) * gradient / resistance);
+  return s;
+}
+
 WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed)
     : s_(settings), g_(geometry), rng_(seed ^ 0x5ab0de3f10eULL) {
+  if (s_.voidage_drag) {
+    bins_ = static_cast<int>(std::ceil(g_.length_m / kBinLength));
+    layers_ =
+        static_cast<int>(std::ceil(std::max(1.5 * g_.dam_height_m, 3.0 * s_.depth_m) / kLayer));
+    const auto n = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(layers_);
+    bin_volume_.assign(n, 0.0);
+    bin_area_.assign(n, 0.0);
+    bin_momentum_.assign(n, 0.0);
+    bin_ratio_.assign(n, 1.0);
+    bin_factor_.assign(n, 1.0);
+  }
   // discharge U0 h0 = integral of U (1 - 0.2 d/h0) over the depth = 0.9 U h0
   surface_ = s_.mean_velocity_mps / 0.9;
   state_.dam_depth_m = s_.depth_m;
@@ -181,11 +217,114 @@ void WaterFlow::update(const BodyStore& b, double t) {
   }
 }
 
+void WaterFlow::refresh_voidage(const BodyStore& b) {
+  std::fill(bin_volume_.begin(), bin_volume_.end(), 0.0);
+  std::fill(bin_area_.begin(), bin_area_.end(), 0.0);
+  std::fill(bin_momentum_.begin(), bin_momentum_.end(), 0.0);
+  const double top = layers_ * kLayer;
+  for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+    if (b.shape[i] != Shape::kSphere) continue;
+    const double x = b.position[i].x(), z = b.position[i].z(), r = b.radius[i];
+    if (z - r >= top) continue;
+    // along the bed: linear weights on the two nearest bin centres (a boulder crossing a bin's
+    // end moves its volume over smoothly)
+    const double fx = x / kBinLength - 0.5;
+    const int i0 = static_cast<int>(std::floor(fx));
+    const double w1 = fx - i0;
+    const int lo = std::max(0, static_cast<int>(std::floor((z - r) / kLayer)));
+    const int hi = std::min(layers_ - 1, static_cast<int>(std::floor((z + r) / kLayer)));
+    // normal to the bed: the sphere's volume and projected area in each layer, exactly
+    double v_below = submerged_cap_volume(r, lo * kLayer - (z - r));
+    double a_below = submerged_cap_area(r, lo * kLayer - (z - r));
+    for (int k = lo; k <= hi; ++k) {
+      const double cut = (k + 1) * kLayer - (z - r);
+      const double v = submerged_cap_volume(r, cut), a = submerged_cap_area(r, cut);
+      const double dv = v - v_below, da = a - a_below;
+      v_below = v;
+      a_below = a;
+      for (const auto& [bin, w] : {std::pair{i0, 1.0 - w1}, std::pair{i0 + 1, w1}}) {
+        if (bin < 0 || bin >= bins_) continue;
+        const auto at = static_cast<std::size_t>(bin * layers_ + k);
+        bin_volume_[at] += w * dv;
+        bin_area_[at] += w * da;
+        bin_momentum_[at] += w * dv * b.velocity[i].x();
+      }
+    }
+  }
+  // The water's driving gradient through the deposit: the bed's slope. The water enters the
+  // deposit and leaves the dam at the approach depth, so over the deposit and the dam its head
+  // falls as the bed does (the rising surface's push on the boulders is in the buoyancy).
+  const double gradient = std::max(0.0, g_.down.x());
+  const double cell = kBinLength * kLayer * g_.channel_width_m;
+  constexpr double kDensest = 0.7;  // above random close packing: a bin's overlap noise at most
+  double densest = 0.0;
+  for (int bin = 0; bin < bins_; ++bin) {
+    const double xc = (bin + 0.5) * kBinLength;
+    const double h = depth_at(xc);
+    for (int k = 0; k < layers_; ++k) {
+      const auto at = static_cast<std::size_t>(bin * layers_ + k);
+      bin_ratio_[at] = 1.0;
+      bin_factor_[at] = 1.0;
+      if (bin_volume_[at] <= 0.0 || bin_area_[at] <= 0.0) continue;
+      const double phi = std::min(bin_volume_[at] / cell, kDensest), eps = 1.0 - phi;
+      densest = std::max(densest, phi);
+      const double solid_u = bin_momentum_[at] / bin_volume_[at];
+      const double diameter = 1.5 * bin_volume_[at] / bin_area_[at];  // 2r = (3/2) V / A
+      const double ud = velocity_at(xc, h - (k + 0.5) * kLayer);
+      const Seepage seep =
+          seepage_slip(eps, bin_area_[at] / cell, gradient, diameter, s_.drag_coefficient,
+                       s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);
+      double chi = seep.chi;
+      if (solid_u + seep.slip_mps < ud) {
+        bin_ratio_[at] = ud > 0.0 ? std::max(0.0, (solid_u + seep.slip_mps) / ud) : 1.0;
+      } else {  // the bin is open enough for the paper's water: drag at its own slip
+        const double slip = std::abs(ud - solid_u);
+        chi = di_felice_exponent(s_.water_density_kg_m3 * eps * slip * diameter /
+                                 s_.water_viscosity_pa_s);
+      }
+      bin_factor_[at] = std::pow(eps, 2.0 - chi);
+    }
+  }
+  state_.densest_solid_fraction = densest;
+}
+
+void WaterFlow::voidage_at(double x, double z, double& ratio, double& factor) const {
+  ratio = 1.0;
+  factor = 1.0;
+  if (bins_ == 0) return;
+  const double fx = x / kBinLength - 0.5;
+  const double fz = std::max(0.0, z / kLayer - 0.5);
+  const int i0 = static_cast<int>(std::floor(fx));
+  const int k0 = std::min(static_cast<int>(std::floor(fz)), layers_ - 1);
+  if (i0 < -1 || i0 >= bins_ || z >= layers_ * kLayer) return;
+  const double wx = fx - i0, wz = k0 + 1 < layers_ ? fz - k0 : 0.0;
+  double r = 0.0, f = 0.0;
+  for (int di = 0; di < 2; ++di)
+    for (int dk = 0; dk < 2; ++dk) {
+      const double w = (di ? wx : 1.0 - wx) * (dk ? wz : 1.0 - wz);
+      const int bin = i0 + di, k = std::min(k0 + dk, layers_ - 1);
+      if (bin < 0 || bin >= bins_) {  // off the grid: open water
+        r += w;
+        f += w;
+        continue;
+      }
+      const auto at = static_cast<std::size_t>(bin * layers_ + k);
+      r += w * bin_ratio_[at];
+      f += w * bin_factor_[at];
+    }
+  ratio = r;
+  factor = f;
+}
+
 void WaterFlow::begin_step(const BodyStore& b, double t, double, std::size_t slots) {
   if (!s_.enabled) return;
   if (t >= next_update_) {
     update(b, t);
     next_update_ = t + s_.update_interval_s;
+  }
+  if (s_.voidage_drag && t >= next_voidage_) {
+    refresh_voidage(b);
+    next_voidage_ = t + kRefresh;
   }
   tallies_.assign(slots, Tally{});
 }
@@ -257,6 +396,12 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
       centre_depth = h - x.z();
     }
     double ud = velocity_at(x.x(), centre_depth);
+    double hindered = 1.0;  // Di Felice's eps^(2-chi): 1 in open water
+    if (boulder && s_.voidage_drag) {
+      double ratio;
+      voidage_at(x.x(), x.z(), ratio, hindered);
+      ud *= ratio;  // no faster than the seepage through the boulders around it
+    }
     Vec3 u(ud, 0.0, 0.0);
     if (boulder && s_.turbulence && h <= hc && b.id[i] < uz_factor_.size())
       u.z() = uz_factor_[b.id[i]] * ud;
@@ -265,7 +410,7 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
     const bool in_trap = g_.has_dam && x.x() >= trap_start && x.x() <= trap_end;
     const bool captured = boulder && in_trap && b.velocity[i].x() <= s_.capture_speed_mps;
     const double factor = captured ? s_.deposit_drag_factor : 1.0;
-    const Vec3 drag = factor * half_rho_cd * area * rel.norm() * rel;
+    const Vec3 drag = factor * hindered * half_rho_cd * area * rel.norm() * rel;
     b.force[i] += drag;
     if (s_.buoyancy) {
       // The pressure of open-channel flow is hydrostatic normal to the bed, p = rho g cos(theta)
@@ -299,6 +444,9 @@ void WaterFlow::save_state(ArchiveWriter& w) const {
   w.put(next_update_);
   w.put(state_);
   w.put(uz_factor_);
+  w.put(next_voidage_);
+  w.put(bin_ratio_);
+  w.put(bin_factor_);
 }
 
 Status WaterFlow::load_state(ArchiveReader& r) {
@@ -306,7 +454,13 @@ Status WaterFlow::load_state(ArchiveReader& r) {
   if (Status s = r.get(rng_, "the flow's random state"); !s) return s;
   if (Status s = r.get(next_update_, "the flow's next update"); !s) return s;
   if (Status s = r.get(state_, "the flow's state"); !s) return s;
-  return r.get(uz_factor_, "the flow's turbulence factors");
+  if (Status s = r.get(uz_factor_, "the flow's turbulence factors"); !s) return s;
+  if (Status s = r.get(next_voidage_, "the voidage grid's next refresh"); !s) return s;
+  if (Status s = r.get(bin_ratio_, "the voidage grid's velocity ratios"); !s) return s;
+  if (Status s = r.get(bin_factor_, "the voidage grid's drag factors"); !s) return s;
+  if (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size())
+    return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
+  return {};
 }
 
 }  // namespace sabodem

@@ -55,6 +55,12 @@ struct FlowSettings {
   // buried in the deposit feels the same water as one on its surface; in a packed deposit the
   // water seeps through the pores and most boulders are shielded (docs/validation.md).
   double deposit_drag_factor = 1.0;
+  // The voidage drag (docs/flow-model.md), in place of deposit_drag_factor (which must then be 1):
+  // the boulders' solid fraction on bins along the bed; in a bin the water is at most as fast as
+  // the seepage at which the bin's boulders, under Di Felice's (1994) voidage function, take the
+  // whole of the water's driving gradient; drag on a boulder is Di Felice's.
+  bool voidage_drag = false;
+  double water_viscosity_pa_s = 1.0e-3;  // mu, for the particle Reynolds number of Di Felice's chi
 
   Status validate() const;
 };
@@ -64,6 +70,7 @@ struct FlowGeometry {
   double gravity = 9.81;         // |g| [m/s^2]
   Vec3 down = -Vec3::UnitZ();    // unit vector of gravity
   double channel_width_m = 0.3;  // B
+  double length_m = 4.35;        // the flume's, along the bed: the voidage grid covers [0, length]
   double dam_face_x_m = 4.0;     // upstream face of the dam
   double dam_depth_m = 0.09;
   double dam_height_m = 0.26;        // H of Eq. 12
@@ -86,14 +93,30 @@ struct FlowState {
   std::size_t captured = 0;
 
   // where the water pushes, along the bed, at the last step [N] (diagnostics)
-  double drag_approach_n = 0.0;    // boulders upstream of the trapping domain
-  double drag_trapping_n = 0.0;    // boulders in the trapping domain, not captured
-  double drag_captured_n = 0.0;    // captured boulders (after deposit_drag_factor)
-  double drag_structure_n = 0.0;   // the dam's members
-  double buoyancy_n = 0.0;         // on boulders, magnitude
-  double buoyancy_x_n = 0.0;       // on boulders, along the bed (the rising surface's push)
-  double drag_boulders_x_n = 0.0;  // all drag on boulders along the bed
+  double drag_approach_n = 0.0;         // boulders upstream of the trapping domain
+  double drag_trapping_n = 0.0;         // boulders in the trapping domain, not captured
+  double drag_captured_n = 0.0;         // captured boulders (after deposit_drag_factor)
+  double drag_structure_n = 0.0;        // the dam's members
+  double buoyancy_n = 0.0;              // on boulders, magnitude
+  double buoyancy_x_n = 0.0;            // on boulders, along the bed (the rising surface's push)
+  double drag_boulders_x_n = 0.0;       // all drag on boulders along the bed
+  double densest_solid_fraction = 0.0;  // of the voidage grid's bins, at its last refresh
 };
+
+// Di Felice's (1994) exponent chi of the voidage function eps^-chi, at particle Reynolds number
+// Re = rho eps |u - v| d / mu: 3.7 at high and low Re, 3.05 at Re = 10^1.5.
+double di_felice_exponent(double reynolds);
+
+// The seepage through a packed bin: the interstitial slip |u - v| at which boulders of projected
+// area per unit bin volume `area_per_volume`, at porosity `eps`, take the water's driving gradient
+// `gradient` (rho g eps J per unit volume) under Di Felice's drag 1/2 rho C_D A eps^(2-chi)
+// |u-v|^2. `diameter` sets the Reynolds number (iterated with chi). Returns the slip and its chi.
+struct Seepage {
+  double slip_mps = 0.0;
+  double chi = 3.7;
+};
+Seepage seepage_slip(double eps, double area_per_volume, double gradient, double diameter,
+                     double drag_coefficient, double density, double viscosity, double gravity);
 
 class WaterFlow : public BodyForceField {
  public:
@@ -118,6 +141,15 @@ class WaterFlow : public BodyForceField {
   double dam_depth_for(double area_ratio) const;
   void profile_for(double h, double& u_bar, double& alpha, double& beta) const;
   const FlowState& state() const { return state_; }
+
+  // The voidage grid (voidage_drag): bins of kBinLength along the bed, across the channel's width,
+  // and kLayer normal to it. A bin long against the boulders (5 diameters) keeps a lone boulder's
+  // own volume from reading as a dense bin (it adds 1-2 % solids); layers of about half a diameter
+  // resolve the deposit's top. It is refreshed every kRefresh: boulders move 2 mm at most between.
+  static constexpr double kBinLength = 0.2, kLayer = 0.02, kRefresh = 1e-3;
+  // At (x, z) in the flume frame: the water's velocity over the paper's, and eps^(2-chi).
+  void voidage_at(double x, double z, double& ratio, double& factor) const;
+  void refresh_voidage(const BodyStore& bodies);
   const FlowSettings& settings() const { return s_; }
 
  private:
@@ -131,6 +163,12 @@ class WaterFlow : public BodyForceField {
   double next_update_ = 0.0;
   FlowState state_;
   std::vector<double> uz_factor_;  // per boulder id: U_z / U_d, resampled each update
+  // the voidage grid, bin (i, k) at i * layers_ + k: sums while refreshing, then per bin the
+  // water's velocity over the paper's (1 in an empty bin) and Di Felice's eps^(2-chi)
+  int bins_ = 0, layers_ = 0;
+  double next_voidage_ = 0.0;
+  std::vector<double> bin_volume_, bin_area_, bin_momentum_;
+  std::vector<double> bin_ratio_, bin_factor_;
   // the diagnostics of FlowState, per slot of apply(), summed in slot order by end_step()
   struct alignas(64) Tally {  // one cache line each: threads fill neighbouring slots
     double approach = 0, trapping = 0, captured = 0, structure = 0;

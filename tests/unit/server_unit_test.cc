@@ -259,6 +259,8 @@ TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {
 TEST(CaseMapping, NormalizedCaseRoundTrips) {
   CaseSettings s = paper_flume_case();
   s.flow.deposit_drag_factor = 0.3;
+  s.flow.voidage_drag = true;
+  s.flow.water_viscosity_pa_s = 2e-3;
   s.dam.beam_levels = {0.3, 0.6, 1.0};
   s.numerics.rotation = RotationMethod::kPostureMatrix;
   const v1::Case p = server::to_proto(s);
@@ -266,6 +268,8 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   ASSERT_TRUE(parsed.ok());
   const CaseSettings back = server::to_settings(*parsed, nullptr);
   EXPECT_EQ(back.flow.deposit_drag_factor, 0.3);
+  EXPECT_TRUE(back.flow.voidage_drag);
+  EXPECT_EQ(back.flow.water_viscosity_pa_s, 2e-3);
   EXPECT_EQ(back.dam.beam_levels, s.dam.beam_levels);
   EXPECT_EQ(back.numerics.rotation, RotationMethod::kPostureMatrix);
   EXPECT_EQ(server::case_to_json(server::to_proto(back)), server::case_to_json(p));

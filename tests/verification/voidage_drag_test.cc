@@ -1,0 +1,164 @@
+// The voidage drag (docs/flow-model.md, "The voidage drag") against its closed forms: Di Felice's
+// exponent, the seepage balance, a packed bed at rest taking exactly the seepage force rho g eps J
+// per unit volume, and a lone boulder feeling the paper's drag.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/core/state_archive.h"
+#include "engine/flow/water_flow.h"
+#include "tests/support/scenes.h"
+
+namespace sabodem::testing {
+namespace {
+
+constexpr double kSlopeDeg = 11.4;
+
+FlowSettings open_flow(bool voidage) {
+  FlowSettings s;
+  s.depth_m = 0.3;  // every test boulder under water
+  s.turbulence = false;
+  s.advancing_front = false;
+  s.buoyancy = false;
+  s.voidage_drag = voidage;
+  return s;
+}
+
+FlowGeometry open_channel() {
+  FlowGeometry g;
+  const double th = deg_to_rad(kSlopeDeg);
+  g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
+  g.has_dam = false;
+  g.length_m = 4.35;
+  return g;
+}
+
+TEST(VoidageDrag, DiFeliceExponent) {
+  EXPECT_NEAR(di_felice_exponent(std::pow(10.0, 1.5)), 3.05, 1e-12);  // the dip
+  EXPECT_NEAR(di_felice_exponent(1e6), 3.7, 1e-3);
+  EXPECT_NEAR(di_felice_exponent(1e-3), 3.7, 1e-3);
+}
+
+TEST(VoidageDrag, TheSeepageSlipBalancesTheGradient) {
+  const double eps = 0.45, a = 20.0, j = 0.2, d = 0.035, cd = 0.49, rho = 1000, mu = 1e-3;
+  const Seepage s = seepage_slip(eps, a, j, d, cd, rho, mu, 9.81);
+  EXPECT_NEAR(s.chi, di_felice_exponent(rho * eps * s.slip_mps * d / mu), 1e-6);
+  const double drag = a * 0.5 * rho * cd * std::pow(eps, 2.0 - s.chi) * s.slip_mps * s.slip_mps;
+  EXPECT_NEAR(drag, rho * 9.81 * eps * j, 1e-9 * drag);
+  EXPECT_EQ(seepage_slip(eps, a, 0.0, d, cd, rho, mu, 9.81).slip_mps, 0.0);  // no gradient
+}
+
+// A simple lattice laid on the grid: 4 boulders per bin length along the bed (one on the bin's
+// centre), 6 across, planes 2 layers apart, so every layer of an interior bin holds the same solid
+// fraction, 0.335, exactly.
+struct Bed {
+  World world{settings(Vec3::Zero(), 1e-6), ContactLawTable()};
+  double r = 0.02, phi = 0.0;
+  Bed() {
+    for (int i = 0; i <= 20; ++i)
+      for (int j = 0; j < 6; ++j)
+        for (int k = 0; k < 4; ++k)
+          add_sphere(world, Vec3(1.0 + 0.05 * i, -0.125 + 0.05 * j, 0.02 + 0.04 * k), r);
+    const double cell = WaterFlow::kBinLength * WaterFlow::kLayer * 0.3;
+    phi = 4 * 6 * 0.5 * (4.0 / 3.0 * kPi * r * r * r) / cell;
+  }
+  bool interior(std::size_t i) const {
+    const double x = world.bodies().position[i].x();
+    return x > 1.3 - 1e-9 && x < 1.7 + 1e-9;
+  }
+};
+
+void drag_once(WaterFlow& f, BodyStore& b) {
+  for (Vec3& v : b.force) v.setZero();
+  f.begin_step(b, 0.0, 1e-6, 1);
+  f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
+}
+
+TEST(VoidageDrag, APackedBedAtRestTakesTheSeepageForce) {
+  Bed bed;
+  WaterFlow f(open_flow(true), open_channel(), 1);
+  BodyStore& b = bed.world.bodies();
+  drag_once(f, b);
+  ASSERT_NEAR(bed.phi, 0.335, 1e-3);
+  const double eps = 1.0 - bed.phi, j = std::sin(deg_to_rad(kSlopeDeg));
+  const double v = 4.0 / 3.0 * kPi * bed.r * bed.r * bed.r;
+  // rho g eps J per unit volume, shared by phi / V boulders
+  const double expected = 1000.0 * 9.81 * eps * j * v / bed.phi;
+  int checked = 0;
+  for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+    if (!bed.interior(i)) continue;
+    EXPECT_NEAR(b.force[i].x(), expected, 0.005 * expected) << "boulder at " << b.position[i].x();
+    EXPECT_NEAR(b.force[i].z(), 0.0, 1e-12);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 9 * 6 * 4);
+  EXPECT_NEAR(f.state().densest_solid_fraction, bed.phi, 1e-9);
+
+  // the paper's drag on the same boulders: the water at full speed inside the bed
+  Bed open;
+  WaterFlow paper(open_flow(false), open_channel(), 1);
+  drag_once(paper, open.world.bodies());
+  const double full = open.world.bodies().force[b.boulder_begin()].x();
+  EXPECT_GT(full, 7.0 * expected);  // the bed shields each boulder about eightfold (7.8)
+}
+
+TEST(VoidageDrag, ALoneBoulderFeelsThePapersDragWithinTwoPercent) {
+  for (const double r : {0.015, 0.02}) {
+    World lone(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+    add_sphere(lone, Vec3(2.0, 0.0, 0.1), r);
+    World paper_world(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+    add_sphere(paper_world, Vec3(2.0, 0.0, 0.1), r);
+    WaterFlow voidage(open_flow(true), open_channel(), 1),
+        paper(open_flow(false), open_channel(), 1);
+    drag_once(voidage, lone.bodies());
+    drag_once(paper, paper_world.bodies());
+    const double ratio = lone.bodies().force[0].x() / paper_world.bodies().force[0].x();
+    // its own volume in a bin 0.2 x 0.02 x 0.3 m: eps about 0.99, eps^(2-chi) about 1.01
+    EXPECT_GE(ratio, 1.0);
+    EXPECT_LT(ratio, 1.02) << "r " << r;
+  }
+}
+
+TEST(VoidageDrag, ABedMovingWithTheWaterFeelsNoSeepage) {
+  Bed bed;
+  BodyStore& b = bed.world.bodies();
+  WaterFlow f(open_flow(true), open_channel(), 1);
+  // every boulder at the water's velocity at its depth: no slip, no drag, whatever the packing
+  for (std::size_t i = b.boulder_begin(); i < b.size(); ++i)
+    b.velocity[i] = Vec3(f.velocity_at(b.position[i].x(), 0.3 - b.position[i].z()), 0.0, 0.0);
+  drag_once(f, b);
+  const double v = 4.0 / 3.0 * kPi * bed.r * bed.r * bed.r;
+  const double seepage = 1000.0 * 9.81 * (1.0 - bed.phi) * 0.198 * v / bed.phi;
+  for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+    if (bed.interior(i)) {
+      EXPECT_LT(std::abs(b.force[i].x()), 0.05 * seepage);
+    }
+  }
+}
+
+TEST(VoidageDrag, TheGridSurvivesACheckpoint) {
+  Bed bed;
+  BodyStore& b = bed.world.bodies();
+  WaterFlow f(open_flow(true), open_channel(), 1);
+  drag_once(f, b);
+  const std::vector<Vec3> before = b.force;
+  ArchiveWriter w;
+  f.save_state(w);
+  WaterFlow back(open_flow(true), open_channel(), 1);
+  ArchiveReader r(w.data());
+  ASSERT_TRUE(back.load_state(r));
+  // the refresh is not due (0 < 1 ms), so the drag comes from the loaded grid alone
+  for (Vec3& v : b.force) v.setZero();
+  back.begin_step(b, 0.0, 1e-6, 1);
+  back.apply(b, 0.0, 1e-6, 0, b.size(), 0);
+  for (std::size_t i = 0; i < b.size(); ++i) EXPECT_EQ(b.force[i], before[i]);
+  // a checkpoint of another case's grid is refused
+  FlowSettings other = open_flow(true);
+  other.depth_m = 0.5;  // more layers
+  WaterFlow wrong(other, open_channel(), 1);
+  ArchiveReader r2(w.data());
+  EXPECT_FALSE(wrong.load_state(r2));
+}
+
+}  // namespace
+}  // namespace sabodem::testing

@@ -91,9 +91,11 @@ Seepage seepage_slip(double eps, double area_per_volume, double gradient, double
 WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed)
     : s_(settings), g_(geometry), rng_(seed ^ 0x5ab0de3f10eULL) {
   if (s_.voidage_drag) {
-    bins_ = static_cast<int>(std::ceil(g_.length_m / kBinLength));
+    bin_length_ = 5.0 * g_.boulder_diameter_m;
+    layer_ = 0.5 * g_.boulder_diameter_m;
+    bins_ = static_cast<int>(std::ceil(g_.length_m / bin_length_));
     layers_ =
-        static_cast<int>(std::ceil(std::max(1.5 * g_.dam_height_m, 3.0 * s_.depth_m) / kLayer));
+        static_cast<int>(std::ceil(std::max(1.5 * g_.dam_height_m, 3.0 * s_.depth_m) / layer_));
     const auto n = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(layers_);
     bin_volume_.assign(n, 0.0);
     bin_area_.assign(n, 0.0);
@@ -160,7 +162,7 @@ double WaterFlow::velocity_at(double x, double d) const {
   d = std::clamp(d, 0.0, h);
   if (h <= s_.depth_m * (1.0 + 1e-12)) return surface_ * (1.0 - 0.2 * d / s_.depth_m);  // Eq. 11
   double u_bar, alpha, beta;
-  profile_for(h, u_bar, alpha, beta);
+  profile_for(s_.trapping_profile_at_dam_depth ? state_.damming_depth_m : h, u_bar, alpha, beta);
   return d / h * (alpha - beta) * u_bar + beta * u_bar;  // Eq. 18
 }
 
@@ -221,23 +223,23 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   std::fill(bin_volume_.begin(), bin_volume_.end(), 0.0);
   std::fill(bin_area_.begin(), bin_area_.end(), 0.0);
   std::fill(bin_momentum_.begin(), bin_momentum_.end(), 0.0);
-  const double top = layers_ * kLayer;
+  const double top = layers_ * layer_;
   for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
     if (b.shape[i] != Shape::kSphere) continue;
     const double x = b.position[i].x(), z = b.position[i].z(), r = b.radius[i];
     if (z - r >= top) continue;
     // along the bed: linear weights on the two nearest bin centres (a boulder crossing a bin's
     // end moves its volume over smoothly)
-    const double fx = x / kBinLength - 0.5;
+    const double fx = x / bin_length_ - 0.5;
     const int i0 = static_cast<int>(std::floor(fx));
     const double w1 = fx - i0;
-    const int lo = std::max(0, static_cast<int>(std::floor((z - r) / kLayer)));
-    const int hi = std::min(layers_ - 1, static_cast<int>(std::floor((z + r) / kLayer)));
+    const int lo = std::max(0, static_cast<int>(std::floor((z - r) / layer_)));
+    const int hi = std::min(layers_ - 1, static_cast<int>(std::floor((z + r) / layer_)));
     // normal to the bed: the sphere's volume and projected area in each layer, exactly
-    double v_below = submerged_cap_volume(r, lo * kLayer - (z - r));
-    double a_below = submerged_cap_area(r, lo * kLayer - (z - r));
+    double v_below = submerged_cap_volume(r, lo * layer_ - (z - r));
+    double a_below = submerged_cap_area(r, lo * layer_ - (z - r));
     for (int k = lo; k <= hi; ++k) {
-      const double cut = (k + 1) * kLayer - (z - r);
+      const double cut = (k + 1) * layer_ - (z - r);
       const double v = submerged_cap_volume(r, cut), a = submerged_cap_area(r, cut);
       const double dv = v - v_below, da = a - a_below;
       v_below = v;
@@ -255,11 +257,11 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   // deposit and leaves the dam at the approach depth, so over the deposit and the dam its head
   // falls as the bed does (the rising surface's push on the boulders is in the buoyancy).
   const double gradient = std::max(0.0, g_.down.x());
-  const double cell = kBinLength * kLayer * g_.channel_width_m;
+  const double cell = bin_length_ * layer_ * g_.channel_width_m;
   constexpr double kDensest = 0.7;  // above random close packing: a bin's overlap noise at most
   double densest = 0.0;
   for (int bin = 0; bin < bins_; ++bin) {
-    const double xc = (bin + 0.5) * kBinLength;
+    const double xc = (bin + 0.5) * bin_length_;
     const double h = depth_at(xc);
     for (int k = 0; k < layers_; ++k) {
       const auto at = static_cast<std::size_t>(bin * layers_ + k);
@@ -270,7 +272,7 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
       densest = std::max(densest, phi);
       const double solid_u = bin_momentum_[at] / bin_volume_[at];
       const double diameter = 1.5 * bin_volume_[at] / bin_area_[at];  // 2r = (3/2) V / A
-      const double ud = velocity_at(xc, h - (k + 0.5) * kLayer);
+      const double ud = velocity_at(xc, h - (k + 0.5) * layer_);
       const Seepage seep =
           seepage_slip(eps, bin_area_[at] / cell, gradient, diameter, s_.drag_coefficient,
                        s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);
@@ -292,11 +294,11 @@ void WaterFlow::voidage_at(double x, double z, double& ratio, double& factor) co
   ratio = 1.0;
   factor = 1.0;
   if (bins_ == 0) return;
-  const double fx = x / kBinLength - 0.5;
-  const double fz = std::max(0.0, z / kLayer - 0.5);
+  const double fx = x / bin_length_ - 0.5;
+  const double fz = std::max(0.0, z / layer_ - 0.5);
   const int i0 = static_cast<int>(std::floor(fx));
   const int k0 = std::min(static_cast<int>(std::floor(fz)), layers_ - 1);
-  if (i0 < -1 || i0 >= bins_ || z >= layers_ * kLayer) return;
+  if (i0 < -1 || i0 >= bins_ || z >= layers_ * layer_) return;
   const double wx = fx - i0, wz = k0 + 1 < layers_ ? fz - k0 : 0.0;
   double r = 0.0, f = 0.0;
   for (int di = 0; di < 2; ++di)
@@ -418,10 +420,13 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
       // Along the bed it pushes only where the surface rises (towards the dam); in uniform flow
       // there is none (a still pond's horizontal surface would give the whole -g direction).
       const double lift = rho * volume * g_normal;
-      b.force[i] += lift * Vec3(-surface_slope_at(x.x()), 0.0, 1.0);
+      const Vec3 push = s_.buoyancy_against_gravity
+                            ? Vec3(-rho * volume * g_.gravity * g_.down)
+                            : Vec3(lift * Vec3(-surface_slope_at(x.x()), 0.0, 1.0));
+      b.force[i] += push;
       if (boulder) {
-        tally.buoyancy += lift;
-        tally.buoyancy_x -= lift * surface_slope_at(x.x());
+        tally.buoyancy += push.z();
+        tally.buoyancy_x += push.x();
       }
     }
 

@@ -39,6 +39,12 @@ struct FlowSettings {
   double drag_coefficient = 0.49;  // C_D (paper Table 1)
   double water_density_kg_m3 = 1000.0;
   bool buoyancy = true;
+  // Readings of Section 2.6 other than ours, for docs/validation.md's table (both false: ours):
+  // buoyancy as Archimedes' rho V g against gravity (still water), in place of the flow's
+  // hydrostatic pressure normal to the bed; and Eqs. 13-18 with the dam's depth h_s throughout the
+  // trapping domain (the paper writes h'), in place of the local depth.
+  bool buoyancy_against_gravity = false;
+  bool trapping_profile_at_dam_depth = false;
   // Length of the trapping domain upstream of the dam, at least; it reaches further upstream when
   // the deposit does (the dammed water stands over the whole deposit).
   double trapping_length_m = 0.5;
@@ -71,7 +77,8 @@ struct FlowGeometry {
   Vec3 down = -Vec3::UnitZ();    // unit vector of gravity
   double channel_width_m = 0.3;  // B
   double length_m = 4.35;        // the flume's, along the bed: the voidage grid covers [0, length]
-  double dam_face_x_m = 4.0;     // upstream face of the dam
+  double boulder_diameter_m = 0.04;  // the largest: sizes the voidage grid's bins
+  double dam_face_x_m = 4.0;         // upstream face of the dam
   double dam_depth_m = 0.09;
   double dam_height_m = 0.26;        // H of Eq. 12
   double column_diameter_m = 0.015;  // D of Eq. 14
@@ -97,8 +104,8 @@ struct FlowState {
   double drag_trapping_n = 0.0;         // boulders in the trapping domain, not captured
   double drag_captured_n = 0.0;         // captured boulders (after deposit_drag_factor)
   double drag_structure_n = 0.0;        // the dam's members
-  double buoyancy_n = 0.0;              // on boulders, magnitude
-  double buoyancy_x_n = 0.0;            // on boulders, along the bed (the rising surface's push)
+  double buoyancy_n = 0.0;              // on boulders, normal to the bed
+  double buoyancy_x_n = 0.0;            // on boulders, along the bed
   double drag_boulders_x_n = 0.0;       // all drag on boulders along the bed
   double densest_solid_fraction = 0.0;  // of the voidage grid's bins, at its last refresh
 };
@@ -142,11 +149,14 @@ class WaterFlow : public BodyForceField {
   void profile_for(double h, double& u_bar, double& alpha, double& beta) const;
   const FlowState& state() const { return state_; }
 
-  // The voidage grid (voidage_drag): bins of kBinLength along the bed, across the channel's width,
-  // and kLayer normal to it. A bin long against the boulders (5 diameters) keeps a lone boulder's
-  // own volume from reading as a dense bin (it adds 1-2 % solids); layers of about half a diameter
-  // resolve the deposit's top. It is refreshed every kRefresh: boulders move 2 mm at most between.
-  static constexpr double kBinLength = 0.2, kLayer = 0.02, kRefresh = 1e-3;
+  // The voidage grid (voidage_drag): bins along the bed, across the channel's width, in layers
+  // normal to it, sized by the largest boulder d: bins 5 d long keep a lone boulder's own volume
+  // from reading as a dense bin (it adds 1-2 % solids); layers d / 2 thick resolve the deposit's
+  // top (0.2 m and 0.02 m in the paper's case). Refreshed every kRefresh: the paper's boulders
+  // move 2 mm at most between.
+  static constexpr double kRefresh = 1e-3;
+  double bin_length() const { return bin_length_; }
+  double layer_thickness() const { return layer_; }
   // At (x, z) in the flume frame: the water's velocity over the paper's, and eps^(2-chi).
   void voidage_at(double x, double z, double& ratio, double& factor) const;
   void refresh_voidage(const BodyStore& bodies);
@@ -165,6 +175,7 @@ class WaterFlow : public BodyForceField {
   std::vector<double> uz_factor_;  // per boulder id: U_z / U_d, resampled each update
   // the voidage grid, bin (i, k) at i * layers_ + k: sums while refreshing, then per bin the
   // water's velocity over the paper's (1 in an empty bin) and Di Felice's eps^(2-chi)
+  double bin_length_ = 0.0, layer_ = 0.0;
   int bins_ = 0, layers_ = 0;
   double next_voidage_ = 0.0;
   std::vector<double> bin_volume_, bin_area_, bin_momentum_;

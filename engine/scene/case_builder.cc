@@ -442,6 +442,7 @@ Result<Scene> build_case(const CaseSettings& c) {
     g.down = down;
     g.channel_width_m = f.width_m;
     g.length_m = f.length_m;
+    g.boulder_diameter_m = c.boulders.diameter_max_m;
     g.has_dam = c.has_dam;
     g.dam_face_x_m = c.has_dam ? c.dam.upstream_face_x_m : f.length_m;
     g.dam_depth_m = c.dam.depth_m;

@@ -85,5 +85,54 @@ TEST(WaterFlow, BuoyancyIsHydrostaticNormalToTheBedInUniformFlow) {
   EXPECT_NEAR(b.force[0].x(), 0.0, 1e-15);  // no push along the bed
 }
 
+TEST(WaterFlow, BuoyancyAgainstGravityIsArchimedesInStillWater) {
+  FlowSettings s;
+  s.mean_velocity_mps = 0.0;
+  s.advancing_front = false;
+  s.turbulence = false;
+  s.buoyancy_against_gravity = true;
+  FlowGeometry g;
+  const double th = deg_to_rad(11.4);
+  g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
+  g.has_dam = false;
+  WaterFlow f(s, g, 1);
+  World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+  const double r = 0.017;
+  add_sphere(w, Vec3(1.0, 0.0, 0.05), r);
+  BodyStore& b = w.bodies();
+  f.begin_step(b, 0.0, 1e-6, 1);
+  f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
+  const double weight = 1000.0 * 4.0 / 3.0 * kPi * r * r * r * 9.81;
+  EXPECT_NEAR(b.force[0].x(), -weight * std::sin(th), 1e-12);  // up the slope
+  EXPECT_NEAR(b.force[0].z(), weight * std::cos(th), 1e-12);
+}
+
+TEST(WaterFlow, TrappingProfileAtTheDamDepthUsesHsThroughoutTheDomain) {
+  FlowSettings s;
+  s.turbulence = false;
+  FlowGeometry g;
+  g.down = Vec3(std::sin(deg_to_rad(11.4)), 0.0, -std::cos(deg_to_rad(11.4)));
+  g.dam_face_x_m = 4.0;
+  World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+  for (int i = 0; i < 60; ++i)  // at rest in front of the dam: Eq. 12 saturates
+    add_sphere(w, Vec3(3.6 + 0.006 * i, -0.1 + 0.003 * i, 0.02), 0.017);
+  FlowSettings at_dam = s;
+  at_dam.trapping_profile_at_dam_depth = true;
+  WaterFlow local(s, g, 1), dam(at_dam, g, 1);
+  local.begin_step(w.bodies(), 0.0, 1e-6, 1);
+  dam.begin_step(w.bodies(), 0.0, 1e-6, 1);
+  const double hs = dam.state().damming_depth_m;
+  ASSERT_EQ(hs, local.state().damming_depth_m);
+  ASSERT_GT(hs, 0.25);
+  const double x = 3.75;  // halfway up the trapping domain, shallower than h_s
+  ASSERT_LT(dam.depth_at(x), hs - 0.05);
+  double ub, a, bt;
+  dam.profile_for(hs, ub, a, bt);
+  EXPECT_NEAR(dam.velocity_at(x, 0.0), bt * ub, 1e-12);  // Eq. 18 at the surface, with h_s
+  local.profile_for(local.depth_at(x), ub, a, bt);
+  EXPECT_NEAR(local.velocity_at(x, 0.0), bt * ub, 1e-12);
+  EXPECT_GT(local.velocity_at(x, 0.0), dam.velocity_at(x, 0.0));  // shallower: faster
+}
+
 }  // namespace
 }  // namespace sabodem::testing

@@ -30,6 +30,7 @@ FlowGeometry open_channel() {
   g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
   g.has_dam = false;
   g.length_m = 4.35;
+  g.boulder_diameter_m = 0.04;
   return g;
 }
 
@@ -59,7 +60,10 @@ struct Bed {
       for (int j = 0; j < 6; ++j)
         for (int k = 0; k < 4; ++k)
           add_sphere(world, Vec3(1.0 + 0.05 * i, -0.125 + 0.05 * j, 0.02 + 0.04 * k), r);
-    const double cell = WaterFlow::kBinLength * WaterFlow::kLayer * 0.3;
+    const WaterFlow f(open_flow(true), open_channel(), 1);
+    EXPECT_EQ(f.bin_length(), 0.2);  // 5 d for d = 0.04 m: the lattice below is laid on it
+    EXPECT_EQ(f.layer_thickness(), 0.02);
+    const double cell = f.bin_length() * f.layer_thickness() * 0.3;
     phi = 4 * 6 * 0.5 * (4.0 / 3.0 * kPi * r * r * r) / cell;
   }
   bool interior(std::size_t i) const {

@@ -273,9 +273,16 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
       const double solid_u = bin_momentum_[at] / bin_volume_[at];
       const double diameter = 1.5 * bin_volume_[at] / bin_area_[at];  // 2r = (3/2) V / A
       const double ud = velocity_at(xc, h - (k + 0.5) * layer_);
-      const Seepage seep =
-          seepage_slip(eps, bin_area_[at] / cell, gradient, diameter, s_.drag_coefficient,
-                       s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);
+      // chi <= 3.7 and eps < 1, so the seepage slip is at least its value at chi = 3.7: a bin
+      // open at that bound is open at any chi, and skips the fixed point (most bins do)
+      const double resistance = s_.drag_coefficient * bin_area_[at] / cell;
+      const bool open =
+          gradient > 0.0 && resistance > 0.0 &&
+          solid_u + std::sqrt(2.0 * g_.gravity * std::pow(eps, 2.7) * gradient / resistance) >= ud;
+      Seepage seep{1e30, 3.7};
+      if (!open)
+        seep = seepage_slip(eps, bin_area_[at] / cell, gradient, diameter, s_.drag_coefficient,
+                            s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);
       double chi = seep.chi;
       if (solid_u + seep.slip_mps < ud) {
         bin_ratio_[at] = ud > 0.0 ? std::max(0.0, (solid_u + seep.slip_mps) / ud) : 1.0;

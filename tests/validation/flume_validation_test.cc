@@ -1,6 +1,6 @@
 // The paper's case, cases/flume-1-40.json, against what the paper reports for its experiment
 // (Fig. 16, Section 4.4): load above 20 N within 1 s of the front's arrival, a plateau of about
-// 45 N (+-15 %), and about 1.3 times the design load of Eq. 24.
+// 45 N (+-15 %) that holds to the end of the run, and about 1.3 times the design load of Eq. 24.
 //
 // One run is one realisation of a granular jam: the plateau of seeds 1-5 spans 27-54 N
 // (docs/validation.md). So the test runs the ensemble of
@@ -45,6 +45,7 @@ struct MemberResult {
   LoadSummary summary;
   Balance plateau_balance;
   double design_n = 0.0, wall_s = 0.0;
+  double later_n = 0.0;  // the load cell's mean from front + 5 s to the end: does it hold?
   long long steps = 0;
 };
 
@@ -65,8 +66,10 @@ MemberResult run_member(CaseSettings settings) {
     const World* w = nullptr;
     const WaterFlow* flow = nullptr;
     std::vector<Balance> balance;
+    std::vector<std::pair<double, double>> cell;  // (t, load cell)
     void on_sample(const Sample& s) override {
       h.add(s);
+      cell.emplace_back(s.time_s, s.loads.load_cell_n);
       const BodyStore& b = w->bodies();
       double gx = 0.0, px = 0.0;
       for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
@@ -95,6 +98,11 @@ MemberResult run_member(CaseSettings settings) {
   out.summary = keep.h.summary();
   out.design_n = scene->info.design.sediment_load_n;
   out.steps = static_cast<long long>(w.steps());
+  double later = 0.0;
+  int later_n = 0;
+  for (const auto& [t, f] : keep.cell)
+    if (t >= out.summary.front_arrival_s + 5.0) later += f, ++later_n;
+  out.later_n = later_n > 0 ? later / later_n : 0.0;
   Balance& m = out.plateau_balance;
   int n = 0;
   const Balance* first = nullptr;
@@ -161,7 +169,7 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
     for (std::thread& t : pool) t.join();
   }
 
-  std::vector<double> front, plus1, peak, plateau, eq20, eq21, eq23;
+  std::vector<double> front, plus1, peak, plateau, eq20, eq21, eq23, later;
   for (int m = 0; m < members; ++m) {
     const MemberResult& r = results[static_cast<std::size_t>(m)];
     ASSERT_TRUE(r.error.empty()) << "member " << m << ": " << r.error;
@@ -171,15 +179,16 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
     std::printf(
         "member %d (seed %llu): front %.3f s; front + 1 s %.2f N; peak %.2f N at %.3f s (load "
         "cell over every step %.2f N, through the logger's low-pass %.2f N); plateau "
-        "%.2f N (Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f); %lld steps in %.0f s\n"
+        "%.2f N (Eq.20 %.2f, Eq.21 %.2f, Eq.23 %.2f, load cell %.2f), %.2f N from front + 5 s "
+        "to the end; %lld steps in %.0f s\n"
         "  force balance along the flume, plateau mean [N]: gravity %.1f, buoyancy %.1f, drag "
         "%.1f (on captured boulders %.1f) | bed %.1f, side walls %.1f, back wall %.1f, dam "
         "(Eq. 20) %.1f | residual %.1f, momentum change %.1f\n",
         m, static_cast<unsigned long long>(settings.seed + static_cast<std::uint64_t>(m)),
         s.front_arrival_s, s.load_after_front_n, s.peak_load_n, s.peak_time_s, s.peak_load_cell_n,
         s.peak_load_cell_filtered_n, s.plateau_load_n, s.plateau_contact_n, s.plateau_shear_n,
-        s.plateau_total_n, s.plateau_load_cell_n, r.steps, r.wall_s, b.gravity, b.buoyancy, b.drag,
-        b.drag_captured, b.bed, b.walls, b.back, b.dam, residual, b.inertia);
+        s.plateau_total_n, s.plateau_load_cell_n, r.later_n, r.steps, r.wall_s, b.gravity,
+        b.buoyancy, b.drag, b.drag_captured, b.bed, b.walls, b.back, b.dam, residual, b.inertia);
     EXPECT_TRUE(s.front_arrived) << "member " << m;
     EXPECT_TRUE(s.plateau_complete) << "member " << m << ": output.end_time_s < front + 5 s";
     // the balance closes: what pushes minus what holds is the momentum change (the fed supply's
@@ -192,22 +201,27 @@ TEST(Validation, PaperFlumeCaseEnsembleMatchesTheExperiment) {
     eq20.push_back(s.plateau_contact_n);
     eq21.push_back(s.plateau_shear_n);
     eq23.push_back(s.plateau_total_n);
+    later.push_back(r.later_n);
   }
   const double design = results[0].design_n;
   std::printf(
       "ensemble of %d: front %.3f +- %.3f s; front + 1 s %.1f +- %.1f N; peak %.1f +- %.1f N; "
-      "plateau %.1f +- %.1f N (Eq.20 %.1f, Eq.21 %.1f, Eq.23 %.1f); design %.2f N; ratio %.2f\n",
+      "plateau %.1f +- %.1f N (Eq.20 %.1f, Eq.21 %.1f, Eq.23 %.1f), %.1f N from front + 5 s to "
+      "the end; design %.2f N; ratio %.2f\n",
       members, mean_of(front), sd_of(front), mean_of(plus1), sd_of(plus1), mean_of(peak),
       sd_of(peak), mean_of(plateau), sd_of(plateau), mean_of(eq20), mean_of(eq21), mean_of(eq23),
-      design, mean_of(plateau) / design);
+      mean_of(later), design, mean_of(plateau) / design);
   // the paper's figures (Fig. 16, Section 4.4)
   EXPECT_GT(mean_of(plus1), 20.0);
   EXPECT_NEAR(mean_of(plateau), 45.0, 0.15 * 45.0);
-  EXPECT_NEAR(mean_of(plateau) / design, 1.3, 0.2);
+  // and holds ("45 N after 4.0 s"): the rest of the run within 10 % of the plateau
+  EXPECT_NEAR(mean_of(later), mean_of(plateau), 0.1 * mean_of(plateau));
+  // the paper's 45 / 34 N, with the plateau's own tolerance (the design load is checked below)
+  EXPECT_NEAR(mean_of(plateau) / design, 45.0 / 34.0, 0.15 * 45.0 / 34.0);
   EXPECT_NEAR(design, 34.0, 0.1 * 34.0);  // the paper's 34 N, our stated C_e convention
 }
 
-// The paper's case, seeds 1..n (SABODEM_TREND_MEMBERS, default 3), with `change` applied; the
+// The paper's case, seeds 1..n (SABODEM_TREND_MEMBERS, default 5), with `change` applied; the
 // members side by side, one thread each.
 std::vector<MemberResult> ensemble_of(const std::function<void(CaseSettings&)>& change) {
   auto text = server::read_file(std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40.json");
@@ -218,7 +232,7 @@ std::vector<MemberResult> ensemble_of(const std::function<void(CaseSettings&)>& 
   const auto violations = server::validate(*proto, &settings);
   EXPECT_TRUE(violations.empty());
   change(settings);
-  int members = 3;
+  int members = 5;
   if (const char* env = std::getenv("SABODEM_TREND_MEMBERS")) members = std::max(1, std::atoi(env));
   const int jobs = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::vector<MemberResult> results(static_cast<std::size_t>(members));
@@ -259,12 +273,13 @@ Trend trend_of(const char* name, const std::vector<MemberResult>& rs) {
   return t;
 }
 
-// Issue 16's trend checks: the same flume at 15 deg loads the dam more and reaches it earlier
-// than at 11.4 deg, each by more than two standard errors of the difference (a plateau's seed
-// spread is 4-14 N: docs/validation.md); half the boulders load it less - the direction only:
-// on 2026-12-21 three seeds gave 40.7 against 42.0 N, a difference well inside its standard
-// error of 8 N, because the plateau is set by the deposit the first few hundred boulders build
-// at the dam and the later ones stop upstream of it (docs/validation.md, "Trends").
+// Issue 16's trend checks, on five seeds: the same flume at 15 deg loads the dam more and reaches
+// it earlier than at 11.4 deg, each by more than two standard errors of the difference (a
+// plateau's seed spread is 3-12 N: docs/validation.md); half the boulders over the same 6 s load
+// it less - the direction only: on 2026-12-24 five seeds gave 46.4 against 49.6 N, inside the
+// difference's standard error of 4.3 N (three seeds had it the other way, 50.2 against 49.4 N),
+// because the plateau is set by the deposit the first few hundred boulders build at the dam and
+// the later ones stop upstream of it (docs/validation.md, "Trends").
 TEST(Validation, SteeperFlumeLoadsMoreAndEarlierHalfTheSupplyLoadsLess) {
   const Trend base = trend_of("paper's case (11.4 deg)", ensemble_of([](CaseSettings&) {}));
   const Trend steep =

@@ -64,47 +64,41 @@ TEST(WaterFlow, SubmergedCapGeometry) {
   EXPECT_EQ(submerged_cap_area(r, 0.0), 0.0);
 }
 
-TEST(WaterFlow, BuoyancyIsHydrostaticNormalToTheBedInUniformFlow) {
-  FlowSettings s;
-  s.mean_velocity_mps = 0.0;  // still water of the approach depth: no drag, only pressure
-  s.advancing_front = false;
-  s.turbulence = false;
-  FlowGeometry g;
-  const double th = deg_to_rad(11.4);
-  g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
-  g.has_dam = false;
-  WaterFlow f(s, g, 1);
-  World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
-  const double r = 0.017;
-  add_sphere(w, Vec3(1.0, 0.0, 0.05), r);  // centre 5 cm above the bed: under water
-  BodyStore& b = w.bodies();
-  f.begin_step(b, 0.0, 1e-6, 1);
-  f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
-  const double v = 4.0 / 3.0 * kPi * r * r * r;
-  EXPECT_NEAR(b.force[0].z(), 1000.0 * v * 9.81 * std::cos(th), 1e-12);
-  EXPECT_NEAR(b.force[0].x(), 0.0, 1e-15);  // no push along the bed
-}
-
-TEST(WaterFlow, BuoyancyAgainstGravityIsArchimedesInStillWater) {
+// The water's force on a sphere 5 cm above the bed (under water) in still water of the approach
+// depth on the paper's slope: no drag, only pressure.
+Vec3 still_water_force(bool against_gravity, double r) {
   FlowSettings s;
   s.mean_velocity_mps = 0.0;
   s.advancing_front = false;
   s.turbulence = false;
-  s.buoyancy_against_gravity = true;
+  s.buoyancy_against_gravity = against_gravity;
   FlowGeometry g;
   const double th = deg_to_rad(11.4);
   g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
   g.has_dam = false;
   WaterFlow f(s, g, 1);
   World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
-  const double r = 0.017;
   add_sphere(w, Vec3(1.0, 0.0, 0.05), r);
   BodyStore& b = w.bodies();
   f.begin_step(b, 0.0, 1e-6, 1);
   f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
+  return b.force[0];
+}
+
+TEST(WaterFlow, BuoyancyIsHydrostaticNormalToTheBedInUniformFlow) {
+  const double r = 0.017, th = deg_to_rad(11.4);
+  const Vec3 f = still_water_force(false, r);
+  const double v = 4.0 / 3.0 * kPi * r * r * r;
+  EXPECT_NEAR(f.z(), 1000.0 * v * 9.81 * std::cos(th), 1e-12);
+  EXPECT_NEAR(f.x(), 0.0, 1e-15);  // no push along the bed
+}
+
+TEST(WaterFlow, BuoyancyAgainstGravityIsArchimedesInStillWater) {
+  const double r = 0.017, th = deg_to_rad(11.4);
+  const Vec3 f = still_water_force(true, r);
   const double weight = 1000.0 * 4.0 / 3.0 * kPi * r * r * r * 9.81;
-  EXPECT_NEAR(b.force[0].x(), -weight * std::sin(th), 1e-12);  // up the slope
-  EXPECT_NEAR(b.force[0].z(), weight * std::cos(th), 1e-12);
+  EXPECT_NEAR(f.x(), -weight * std::sin(th), 1e-12);  // up the slope
+  EXPECT_NEAR(f.z(), weight * std::cos(th), 1e-12);
 }
 
 TEST(WaterFlow, TrappingProfileAtTheDamDepthUsesHsThroughoutTheDomain) {

@@ -88,12 +88,39 @@ Seepage seepage_slip(double eps, double area_per_volume, double gradient, double
   return s;
 }
 
+double voidage_gentlest_slope_deg(const FlowSettings& flow, double gravity, double boulder_diameter,
+                                  double channel_width) {
+  const double u = flow.mean_velocity_mps / 0.9;  // the surface velocity (Eq. 11)
+  const double r = 0.5 * boulder_diameter;
+  const double cell = 5.0 * boulder_diameter * r * channel_width;
+  // a boulder centred in a layer (d / 2 thick) and on a bin's centre puts the most of itself in
+  // one bin: the slice |z| <= r / 2, projected area r^2 (sqrt 3 / 2 + pi / 3), volume 11/12 pi r^3
+  const double a = r * r * (std::sqrt(3.0) / 2.0 + kPi / 3.0) / cell;
+  const double eps = 1.0 - 11.0 / 12.0 * kPi * r * r * r / cell;
+  // s^2 = 2 g eps^(chi - 1) J / (C_D a) >= u^2 at chi = 3.7, its smallest
+  const double j = u * u * flow.drag_coefficient * a / (2.0 * gravity * std::pow(eps, 2.7));
+  return std::asin(std::min(1.0, j)) * 180.0 / kPi;
+}
+
+double voidage_grid_cells(const FlowSettings& flow, double flume_length, double dam_height,
+                          double boulder_diameter) {
+  const double bins = std::ceil(flume_length / (5.0 * boulder_diameter)) + 1.0;
+  const double layers =
+      std::ceil(std::max(1.5 * dam_height, 3.0 * flow.depth_m) / (0.5 * boulder_diameter));
+  return bins * layers;
+}
+
 WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed)
     : s_(settings), g_(geometry), rng_(seed ^ 0x5ab0de3f10eULL) {
   if (s_.voidage_drag) {
     bin_length_ = 5.0 * g_.boulder_diameter_m;
     layer_ = 0.5 * g_.boulder_diameter_m;
-    bins_ = static_cast<int>(std::ceil(g_.length_m / bin_length_));
+    // a bin edge on the dam's face: the deposit in front of it is not averaged with the water
+    // behind it (the grid starts at or before the flume's start)
+    const double face = g_.has_dam ? g_.dam_face_x_m : 0.0;
+    face_bin_ = g_.has_dam ? static_cast<int>(std::ceil(face / bin_length_)) : -1;
+    grid_x0_ = face - std::max(face_bin_, 0) * bin_length_;
+    bins_ = static_cast<int>(std::ceil((g_.length_m - grid_x0_) / bin_length_));
     layers_ =
         static_cast<int>(std::ceil(std::max(1.5 * g_.dam_height_m, 3.0 * s_.depth_m) / layer_));
     const auto n = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(layers_);
@@ -227,12 +254,12 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
     if (b.shape[i] != Shape::kSphere) continue;
     const double x = b.position[i].x(), z = b.position[i].z(), r = b.radius[i];
-    if (z - r >= top) continue;
+    if (z - r >= top || !std::isfinite(z)) continue;
     // along the bed: linear weights on the two nearest bin centres (a boulder crossing a bin's
-    // end moves its volume over smoothly)
-    const double fx = x / bin_length_ - 0.5;
-    const int i0 = static_cast<int>(std::floor(fx));
-    const double w1 = fx - i0;
+    // end moves its volume over smoothly), not across the dam's face
+    int i0;
+    double w1;
+    if (!bin_weights(x, i0, w1)) continue;
     const int lo = std::max(0, static_cast<int>(std::floor((z - r) / layer_)));
     const int hi = std::min(layers_ - 1, static_cast<int>(std::floor((z + r) / layer_)));
     // normal to the bed: the sphere's volume and projected area in each layer, exactly
@@ -261,27 +288,28 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   constexpr double kDensest = 0.7;  // above random close packing: a bin's overlap noise at most
   double densest = 0.0;
   for (int bin = 0; bin < bins_; ++bin) {
-    const double xc = (bin + 0.5) * bin_length_;
+    const double xc = grid_x0_ + (bin + 0.5) * bin_length_;
     const double h = depth_at(xc);
     for (int k = 0; k < layers_; ++k) {
       const auto at = static_cast<std::size_t>(bin * layers_ + k);
       bin_ratio_[at] = 1.0;
       bin_factor_[at] = 1.0;
       if (bin_volume_[at] <= 0.0 || bin_area_[at] <= 0.0) continue;
+      densest = std::max(densest, bin_volume_[at] / cell);  // before the cap: overlaps show
       const double phi = std::min(bin_volume_[at] / cell, kDensest), eps = 1.0 - phi;
-      densest = std::max(densest, phi);
       const double solid_u = bin_momentum_[at] / bin_volume_[at];
       const double diameter = 1.5 * bin_volume_[at] / bin_area_[at];  // 2r = (3/2) V / A
       const double ud = velocity_at(xc, h - (k + 0.5) * layer_);
       // chi <= 3.7 and eps < 1, so the seepage slip is at least its value at chi = 3.7: a bin
       // open at that bound is open at any chi, and skips the fixed point (most bins do)
-      const double resistance = s_.drag_coefficient * bin_area_[at] / cell;
+      const double area_per_volume = bin_area_[at] / cell;
+      const double resistance = s_.drag_coefficient * area_per_volume;
       const bool open =
           gradient > 0.0 && resistance > 0.0 &&
           solid_u + std::sqrt(2.0 * g_.gravity * std::pow(eps, 2.7) * gradient / resistance) >= ud;
       Seepage seep{1e30, 3.7};
       if (!open)
-        seep = seepage_slip(eps, bin_area_[at] / cell, gradient, diameter, s_.drag_coefficient,
+        seep = seepage_slip(eps, area_per_volume, gradient, diameter, s_.drag_coefficient,
                             s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);
       double chi = seep.chi;
       if (solid_u + seep.slip_mps < ud) {
@@ -297,16 +325,27 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   state_.densest_solid_fraction = densest;
 }
 
+bool WaterFlow::bin_weights(double x, int& i0, double& w1) const {
+  const double fx = (x - grid_x0_) / bin_length_ - 0.5;
+  if (!(fx > -2.0 && fx < bins_ + 1.0)) return false;  // off the grid (or not a number)
+  i0 = static_cast<int>(std::floor(fx));
+  w1 = fx - i0;
+  // the dam's face is a wall for the grid: the last half bin before it reads the bin in front of
+  // the face alone, the first half bin behind it the bin behind the face alone
+  if (i0 + 1 == face_bin_) w1 = x < grid_x0_ + face_bin_ * bin_length_ ? 0.0 : 1.0;
+  return true;
+}
+
 void WaterFlow::voidage_at(double x, double z, double& ratio, double& factor) const {
   ratio = 1.0;
   factor = 1.0;
-  if (bins_ == 0) return;
-  const double fx = x / bin_length_ - 0.5;
+  if (bins_ == 0 || !std::isfinite(z) || z >= layers_ * layer_) return;
+  int i0;
+  double wx;
+  if (!bin_weights(x, i0, wx)) return;
   const double fz = std::max(0.0, z / layer_ - 0.5);
-  const int i0 = static_cast<int>(std::floor(fx));
   const int k0 = std::min(static_cast<int>(std::floor(fz)), layers_ - 1);
-  if (i0 < -1 || i0 >= bins_ || z >= layers_ * layer_) return;
-  const double wx = fx - i0, wz = k0 + 1 < layers_ ? fz - k0 : 0.0;
+  const double wz = k0 + 1 < layers_ ? fz - k0 : 0.0;
   double r = 0.0, f = 0.0;
   for (int di = 0; di < 2; ++di)
     for (int dk = 0; dk < 2; ++dk) {

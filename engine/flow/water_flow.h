@@ -114,6 +114,16 @@ struct FlowState {
 // Re = rho eps |u - v| d / mu: 3.7 at high and low Re, 3.05 at Re = 10^1.5.
 double di_felice_exponent(double reynolds);
 
+// The gentlest bed slope at which the voidage drag's seepage limit leaves a lone boulder of the
+// largest diameter, at rest in the surface velocity U, the paper's drag: below it the bed's slope
+// is too small a gradient for the reading that a bin's boulders take all of it (the limit would
+// throttle dilute bins), and a case is refused. [deg]; 4.75 deg for the paper's case.
+double voidage_gentlest_slope_deg(const FlowSettings& flow, double gravity, double boulder_diameter,
+                                  double channel_width);
+// The voidage grid's cell count for a flume (bins x layers), to bound its memory.
+double voidage_grid_cells(const FlowSettings& flow, double flume_length, double dam_height,
+                          double boulder_diameter);
+
 // The seepage through a packed bin: the interstitial slip |u - v| at which boulders of projected
 // area per unit bin volume `area_per_volume`, at porosity `eps`, take the water's driving gradient
 // `gradient` (rho g eps J per unit volume) under Di Felice's drag 1/2 rho C_D A eps^(2-chi)
@@ -160,6 +170,8 @@ class WaterFlow : public BodyForceField {
   // At (x, z) in the flume frame: the water's velocity over the paper's, and eps^(2-chi).
   void voidage_at(double x, double z, double& ratio, double& factor) const;
   void refresh_voidage(const BodyStore& bodies);
+  // The two bins around x along the bed and the second one's linear weight; false off the grid.
+  bool bin_weights(double x, int& i0, double& w1) const;
   const FlowSettings& settings() const { return s_; }
 
  private:
@@ -175,7 +187,8 @@ class WaterFlow : public BodyForceField {
   std::vector<double> uz_factor_;  // per boulder id: U_z / U_d, resampled each update
   // the voidage grid, bin (i, k) at i * layers_ + k: sums while refreshing, then per bin the
   // water's velocity over the paper's (1 in an empty bin) and Di Felice's eps^(2-chi)
-  double bin_length_ = 0.0, layer_ = 0.0;
+  double bin_length_ = 0.0, layer_ = 0.0, grid_x0_ = 0.0;
+  int face_bin_ = -1;  // the first bin behind the dam's face (-1: no dam)
   int bins_ = 0, layers_ = 0;
   double next_voidage_ = 0.0;
   std::vector<double> bin_volume_, bin_area_, bin_momentum_;

@@ -191,6 +191,22 @@ std::vector<Error> validate_case(const CaseSettings& c) {
   }
 
   v.add(c.flow.validate());
+  if (c.flow.enabled && c.flow.voidage_drag && v.errors.empty()) {
+    const double gentlest =
+        voidage_gentlest_slope_deg(c.flow, c.gravity_mps2, b.diameter_max_m, f.width_m);
+    v.need(f.slope_deg >= gentlest, "flume.slope_deg",
+           "must be >= " + num(gentlest) +
+               " deg with flow.voidage_drag at this flow and boulder "
+               "size: the seepage limit reads the bed's slope as the water's gradient, and on a "
+               "gentler bed it would throttle the drag on a lone boulder",
+           f.slope_deg);
+    const double cells =
+        voidage_grid_cells(c.flow, f.length_m, c.has_dam ? c.dam.height_m : 0.0, b.diameter_max_m);
+    v.need(cells <= 1e7, "boulders.diameter_max_m",
+           "too small for the voidage grid over this flume (" + num(cells) +
+               " cells, at most 1e7: bins 5 diameters long, layers half a diameter thick)",
+           b.diameter_max_m);
+  }
   if (c.flow.enabled && c.has_dam)
     v.need(c.flow.trapping_length_m < c.dam.upstream_face_x_m, "flow.trapping_length_m",
            "must be shorter than the distance from the flume start to the dam (" +

@@ -2,7 +2,8 @@
 """The calibration scan behind docs/validation.md.
 
 Runs cases/flume-1-40.json with the two calibration parameters it names changed, one run per
-(deposit_drag_factor, rolling_friction) pair, through the `sabodem` binary (in-process server,
+(deposit_drag_factor, rolling_friction) pair (a factor other than 1 turns the case's voidage drag
+off: the factor is the model it replaced), through the `sabodem` binary (in-process server,
 so exactly the code path of the README's first command), and prints a Markdown table of the
 summary figures. Everything else in the case is left as shipped.
 
@@ -79,6 +80,8 @@ def main() -> int:
             node[path[-1]] = value
             case["name"] += f"-{path[-1]}{value}"
         case["flow"]["deposit_drag_factor"] = f
+        if f != 1.0:  # a drag factor is the model the voidage drag replaced: not both at once
+            case["flow"]["voidage_drag"] = False
         for params in case["contact"].values():
             params["rolling_friction"] = mu
         if args.supply_duration is not None:

@@ -7,6 +7,7 @@
 
 #include "engine/core/state_archive.h"
 #include "engine/flow/water_flow.h"
+#include "engine/scene/case_builder.h"
 #include "tests/support/scenes.h"
 
 namespace sabodem::testing {
@@ -145,23 +146,94 @@ TEST(VoidageDrag, TheGridSurvivesACheckpoint) {
   BodyStore& b = bed.world.bodies();
   WaterFlow f(open_flow(true), open_channel(), 1);
   drag_once(f, b);
-  const std::vector<Vec3> before = b.force;
   ArchiveWriter w;
   f.save_state(w);
+  // the boulders leave the grid: a grid rebuilt from them would be open water everywhere
+  for (Vec3& x : b.position) x.x() += 100.0;
   WaterFlow back(open_flow(true), open_channel(), 1);
   ArchiveReader r(w.data());
   ASSERT_TRUE(back.load_state(r));
-  // the refresh is not due (0 < 1 ms), so the drag comes from the loaded grid alone
-  for (Vec3& v : b.force) v.setZero();
-  back.begin_step(b, 0.0, 1e-6, 1);
-  back.apply(b, 0.0, 1e-6, 0, b.size(), 0);
-  for (std::size_t i = 0; i < b.size(); ++i) EXPECT_EQ(b.force[i], before[i]);
+  back.begin_step(b, 0.0, 1e-6, 1);  // the refresh is not due (0 < 1 ms): the loaded grid stands
+  double ratio0, factor0, ratio1, factor1;
+  f.voidage_at(1.5, 0.06, ratio0, factor0);
+  back.voidage_at(1.5, 0.06, ratio1, factor1);
+  EXPECT_LT(ratio0, 0.5);  // inside the bed
+  EXPECT_EQ(ratio1, ratio0);
+  EXPECT_EQ(factor1, factor0);
+  back.begin_step(b, 2.0 * WaterFlow::kRefresh, 1e-6, 1);  // now due: rebuilt, empty
+  back.voidage_at(1.5, 0.06, ratio1, factor1);
+  EXPECT_EQ(ratio1, 1.0);
   // a checkpoint of another case's grid is refused
   FlowSettings other = open_flow(true);
   other.depth_m = 0.5;  // more layers
   WaterFlow wrong(other, open_channel(), 1);
   ArchiveReader r2(w.data());
   EXPECT_FALSE(wrong.load_state(r2));
+}
+
+TEST(VoidageDrag, TheDamFaceIsAWallForTheGrid) {
+  FlowGeometry g = open_channel();
+  g.has_dam = true;
+  g.dam_face_x_m = 4.17;  // not on a multiple of the bin length: the grid is laid from it
+  World world(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+  for (int i = 0; i < 16; ++i)  // a packed bed over the 0.8 m in front of the face
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 4; ++k)
+        add_sphere(world, Vec3(4.17 - 0.025 - 0.05 * i, -0.125 + 0.05 * j, 0.02 + 0.04 * k), 0.02);
+  WaterFlow f(open_flow(true), g, 1);
+  BodyStore& b = world.bodies();
+  drag_once(f, b);
+  double in_front, fac, at_face, behind;
+  f.voidage_at(4.17 - 0.1, 0.06, in_front, fac);  // the centre of the bin in front of the face
+  f.voidage_at(4.17 - 0.005, 0.06, at_face, fac);
+  f.voidage_at(4.17 + 0.005, 0.06, behind, fac);
+  EXPECT_LT(in_front, 0.5);
+  EXPECT_EQ(at_face, in_front);  // not averaged with the open water behind the face
+  EXPECT_EQ(behind, 1.0);
+}
+
+TEST(VoidageDrag, TheGentlestSlopeLeavesALoneBoulderThePapersDrag) {
+  const FlowSettings s = open_flow(true);
+  const double gentlest = voidage_gentlest_slope_deg(s, 9.81, 0.04, 0.3);
+  // the paper's flow (U = 2.22 m/s) and 40 mm boulders: U^2 C_D a / (2 g eps^2.7) = sin 4.75 deg
+  EXPECT_NEAR(gentlest, 4.754, 0.001);
+  for (const double slope : {gentlest + 0.01, 0.5 * gentlest}) {
+    FlowGeometry g = open_channel();
+    const double th = deg_to_rad(slope);
+    g.down = Vec3(std::sin(th), 0.0, -std::cos(th));
+    World lone(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+    add_sphere(lone, Vec3(2.1, 0.0, 0.05), 0.02);  // the worst place: a bin's and a layer's centre
+    WaterFlow f(s, g, 1);
+    drag_once(f, lone.bodies());
+    double ratio, factor;
+    f.voidage_at(2.1, 0.05, ratio, factor);
+    if (slope > gentlest) {
+      EXPECT_EQ(ratio, 1.0) << slope << " deg";
+    } else {
+      EXPECT_LT(ratio, 0.9) << slope << " deg: the limit the case validation refuses";
+    }
+  }
+}
+
+TEST(VoidageDrag, ACaseTooGentleOrTooFineForTheGridIsRefused) {
+  CaseSettings c = paper_flume_case();
+  c.flow.voidage_drag = true;
+  EXPECT_TRUE(validate_case(c).empty());
+  c.flume.slope_deg = 3.0;
+  auto errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "flume.slope_deg");
+  EXPECT_NE(errors.front().message.find("voidage_drag"), std::string::npos);
+  c.flow.voidage_drag = false;  // the paper's drag has no such limit
+  EXPECT_TRUE(validate_case(c).empty());
+  c = paper_flume_case();
+  c.flow.voidage_drag = true;
+  c.flume.length_m = 1000.0;
+  c.boulders.diameter_min_m = c.boulders.diameter_max_m = 0.002;
+  errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "boulders.diameter_max_m");
+  EXPECT_NE(errors.front().message.find("1e7"), std::string::npos);
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ data:
                "voidage_drag": true},
       "contact": {"all": {"normal_stiffness_n_per_m": 1.0e6, "tangential_stiffness_n_per_m": 3.5e5,
                           "damping_ratio": 0.8, "tangential_damping_ratio": 0.8, "cohesion_n": 0,
-                          "friction": 0.466, "rolling_friction": 0.25}},
+                          "friction": 0.466, "rolling_friction": 0.3}},
       "numerics": {"threads": 1},
       "output": {"end_time_s": 8.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0.1},
       "design": {"internal_friction_deg": 35, "unit_weight_n_m3": 15900}
@@ -63,7 +63,7 @@ data:
                "voidage_drag": true},
       "contact": {"all": {"normal_stiffness_n_per_m": 1.0e6, "tangential_stiffness_n_per_m": 3.5e5,
                           "damping_ratio": 0.8, "tangential_damping_ratio": 0.8, "cohesion_n": 0,
-                          "friction": 0.466, "rolling_friction": 0.25}},
+                          "friction": 0.466, "rolling_friction": 0.3}},
       "numerics": {"threads": 1},
       "output": {"end_time_s": 8.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0.1},
       "design": {"internal_friction_deg": 35, "unit_weight_n_m3": 15900}
@@ -85,7 +85,7 @@ data:
                "voidage_drag": true},
       "contact": {"all": {"normal_stiffness_n_per_m": 1.0e6, "tangential_stiffness_n_per_m": 3.5e5,
                           "damping_ratio": 0.8, "tangential_damping_ratio": 0.8, "cohesion_n": 0,
-                          "friction": 0.466, "rolling_friction": 0.25}},
+                          "friction": 0.466, "rolling_friction": 0.3}},
       "numerics": {"threads": 1},
       "output": {"end_time_s": 8.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0.1},
       "design": {"internal_friction_deg": 35, "unit_weight_n_m3": 15900}
@@ -107,7 +107,7 @@ data:
                "voidage_drag": true},
       "contact": {"all": {"normal_stiffness_n_per_m": 1.0e6, "tangential_stiffness_n_per_m": 3.5e5,
                           "damping_ratio": 0.8, "tangential_damping_ratio": 0.8, "cohesion_n": 0,
-                          "friction": 0.466, "rolling_friction": 0.25}},
+                          "friction": 0.466, "rolling_friction": 0.3}},
       "numerics": {"threads": 1},
       "output": {"end_time_s": 8.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0.1},
       "design": {"internal_friction_deg": 35, "unit_weight_n_m3": 15900}
@@ -129,7 +129,7 @@ data:
                "voidage_drag": true},
       "contact": {"all": {"normal_stiffness_n_per_m": 1.0e6, "tangential_stiffness_n_per_m": 3.5e5,
                           "damping_ratio": 0.8, "tangential_damping_ratio": 0.8, "cohesion_n": 0,
-                          "friction": 0.466, "rolling_friction": 0.25}},
+                          "friction": 0.466, "rolling_friction": 0.3}},
       "numerics": {"threads": 1},
       "output": {"end_time_s": 8.0, "sample_interval_s": 0.005, "snapshot_interval_s": 0.1},
       "design": {"internal_friction_deg": 35, "unit_weight_n_m3": 15900}

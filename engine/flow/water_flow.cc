@@ -115,9 +115,10 @@ WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t
   if (s_.voidage_drag) {
     bin_length_ = 5.0 * g_.boulder_diameter_m;
     layer_ = 0.5 * g_.boulder_diameter_m;
-    // a bin edge on the dam's face: the deposit in front of it is not averaged with the water
-    // behind it (the grid starts at or before the flume's start)
-    const double face = g_.has_dam ? g_.dam_face_x_m : 0.0;
+    // a bin edge on the dam's back face: the deposit in front of the dam and the boulders
+    // lodged between its columns are not averaged with the open water behind it (the grid starts
+    // at or before the flume's start)
+    const double face = g_.has_dam ? g_.dam_face_x_m + g_.dam_depth_m : 0.0;
     face_bin_ = g_.has_dam ? static_cast<int>(std::ceil(face / bin_length_)) : -1;
     grid_x0_ = face - std::max(face_bin_, 0) * bin_length_;
     bins_ = static_cast<int>(std::ceil((g_.length_m - grid_x0_) / bin_length_));
@@ -330,8 +331,8 @@ bool WaterFlow::bin_weights(double x, int& i0, double& w1) const {
   if (!(fx > -2.0 && fx < bins_ + 1.0)) return false;  // off the grid (or not a number)
   i0 = static_cast<int>(std::floor(fx));
   w1 = fx - i0;
-  // the dam's face is a wall for the grid: the last half bin before it reads the bin in front of
-  // the face alone, the first half bin behind it the bin behind the face alone
+  // the dam's back face is a wall for the grid: the last half bin before it reads the bin in
+  // front of it alone, the first half bin behind it the bin behind it alone
   if (i0 + 1 == face_bin_) w1 = x < grid_x0_ + face_bin_ * bin_length_ ? 0.0 : 1.0;
   return true;
 }

@@ -188,7 +188,7 @@ class WaterFlow : public BodyForceField {
   // the voidage grid, bin (i, k) at i * layers_ + k: sums while refreshing, then per bin the
   // water's velocity over the paper's (1 in an empty bin) and Di Felice's eps^(2-chi)
   double bin_length_ = 0.0, layer_ = 0.0, grid_x0_ = 0.0;
-  int face_bin_ = -1;  // the first bin behind the dam's face (-1: no dam)
+  int face_bin_ = -1;  // the first bin behind the dam's back face (-1: no dam)
   int bins_ = 0, layers_ = 0;
   double next_voidage_ = 0.0;
   std::vector<double> bin_volume_, bin_area_, bin_momentum_;

@@ -171,24 +171,26 @@ TEST(VoidageDrag, TheGridSurvivesACheckpoint) {
   EXPECT_FALSE(wrong.load_state(r2));
 }
 
-TEST(VoidageDrag, TheDamFaceIsAWallForTheGrid) {
+TEST(VoidageDrag, TheDamsBackFaceIsAWallForTheGrid) {
   FlowGeometry g = open_channel();
   g.has_dam = true;
-  g.dam_face_x_m = 4.17;  // not on a multiple of the bin length: the grid is laid from it
+  g.dam_face_x_m = 4.1;  // back face 4.17: not on a multiple of the bin length, the grid is laid
+  g.dam_depth_m = 0.07;  // from it
+  const double back = 4.17;
   World world(settings(Vec3::Zero(), 1e-6), ContactLawTable());
-  for (int i = 0; i < 16; ++i)  // a packed bed over the 0.8 m in front of the face
+  for (int i = 0; i < 16; ++i)  // a packed bed over the 0.8 m in front of the back face
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 4; ++k)
-        add_sphere(world, Vec3(4.17 - 0.025 - 0.05 * i, -0.125 + 0.05 * j, 0.02 + 0.04 * k), 0.02);
+        add_sphere(world, Vec3(back - 0.025 - 0.05 * i, -0.125 + 0.05 * j, 0.02 + 0.04 * k), 0.02);
   WaterFlow f(open_flow(true), g, 1);
   BodyStore& b = world.bodies();
   drag_once(f, b);
   double in_front, fac, at_face, behind;
-  f.voidage_at(4.17 - 0.1, 0.06, in_front, fac);  // the centre of the bin in front of the face
-  f.voidage_at(4.17 - 0.005, 0.06, at_face, fac);
-  f.voidage_at(4.17 + 0.005, 0.06, behind, fac);
+  f.voidage_at(back - 0.1, 0.06, in_front, fac);  // the centre of the bin in front of the wall
+  f.voidage_at(back - 0.005, 0.06, at_face, fac);
+  f.voidage_at(back + 0.005, 0.06, behind, fac);
   EXPECT_LT(in_front, 0.5);
-  EXPECT_EQ(at_face, in_front);  // not averaged with the open water behind the face
+  EXPECT_EQ(at_face, in_front);  // not averaged with the open water behind the dam
   EXPECT_EQ(behind, 1.0);
 }
 

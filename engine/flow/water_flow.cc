@@ -9,6 +9,14 @@ namespace {
 constexpr double kAlpha0 = 0.8;  // bed velocity / surface velocity in the approach domain
 constexpr double kBeta0 = 1.0;   // surface velocity / surface velocity
 
+// The voidage grid's shape, in largest-boulder diameters (water_flow.h says why), and its height:
+// the constructor and voidage_grid_cells size it alike.
+constexpr double kBinDiameters = 5.0, kLayerDiameters = 0.5;
+double grid_height(const FlowSettings& flow, double dam_height) {
+  return std::max(1.5 * dam_height, 3.0 * flow.depth_m);
+}
+constexpr double kChiMax = 3.7;  // Di Felice's chi at high and low Re, its largest
+
 Status check(bool ok, const char* field, const char* rule, double got) {
   if (ok) return {};
   std::ostringstream os;
@@ -69,7 +77,7 @@ double submerged_cap_volume(double r, double s) {
 
 double di_felice_exponent(double reynolds) {
   const double lg = std::log10(std::max(reynolds, 1e-12));
-  return 3.7 - 0.65 * std::exp(-0.5 * (1.5 - lg) * (1.5 - lg));
+  return kChiMax - 0.65 * std::exp(-0.5 * (1.5 - lg) * (1.5 - lg));
 }
 
 Seepage seepage_slip(double eps, double area_per_volume, double gradient, double diameter,
@@ -77,7 +85,7 @@ Seepage seepage_slip(double eps, double area_per_volume, double gradient, double
   Seepage s;
   if (gradient <= 0.0) return {0.0, di_felice_exponent(0.0)};
   const double resistance = drag_coefficient * area_per_volume;
-  if (resistance <= 0.0 || eps <= 0.0) return {1e30, 3.7};
+  if (resistance <= 0.0 || eps <= 0.0) return {1e30, kChiMax};
   // a per unit volume x 1/2 rho C_D eps^(2-chi) s^2 = rho g eps J; chi depends on s through Re
   // only weakly (d chi / d log10 Re <= 0.4), so a few fixed-point passes settle it to 1e-6
   for (int pass = 0; pass < 6; ++pass) {
@@ -92,29 +100,31 @@ double voidage_gentlest_slope_deg(const FlowSettings& flow, double gravity, doub
                                   double channel_width) {
   const double u = flow.mean_velocity_mps / 0.9;  // the surface velocity (Eq. 11)
   const double r = 0.5 * boulder_diameter;
-  const double cell = 5.0 * boulder_diameter * r * channel_width;
+  const double cell =
+      kBinDiameters * boulder_diameter * kLayerDiameters * boulder_diameter * channel_width;
   // a boulder centred in a layer (d / 2 thick) and on a bin's centre puts the most of itself in
   // one bin: the slice |z| <= r / 2, projected area r^2 (sqrt 3 / 2 + pi / 3), volume 11/12 pi r^3
   const double a = r * r * (std::sqrt(3.0) / 2.0 + kPi / 3.0) / cell;
   const double eps = 1.0 - 11.0 / 12.0 * kPi * r * r * r / cell;
   // s^2 = 2 g eps^(chi - 1) J / (C_D a) >= u^2 at chi = 3.7, its smallest
-  const double j = u * u * flow.drag_coefficient * a / (2.0 * gravity * std::pow(eps, 2.7));
+  const double j =
+      u * u * flow.drag_coefficient * a / (2.0 * gravity * std::pow(eps, kChiMax - 1.0));
   return std::asin(std::min(1.0, j)) * 180.0 / kPi;
 }
 
 double voidage_grid_cells(const FlowSettings& flow, double flume_length, double dam_height,
                           double boulder_diameter) {
-  const double bins = std::ceil(flume_length / (5.0 * boulder_diameter)) + 1.0;
+  const double bins = std::ceil(flume_length / (kBinDiameters * boulder_diameter)) + 1.0;
   const double layers =
-      std::ceil(std::max(1.5 * dam_height, 3.0 * flow.depth_m) / (0.5 * boulder_diameter));
+      std::ceil(grid_height(flow, dam_height) / (kLayerDiameters * boulder_diameter));
   return bins * layers;
 }
 
 WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t seed)
     : s_(settings), g_(geometry), rng_(seed ^ 0x5ab0de3f10eULL) {
   if (s_.voidage_drag) {
-    bin_length_ = 5.0 * g_.boulder_diameter_m;
-    layer_ = 0.5 * g_.boulder_diameter_m;
+    bin_length_ = kBinDiameters * g_.boulder_diameter_m;
+    layer_ = kLayerDiameters * g_.boulder_diameter_m;
     // a bin edge on the dam's back face: the deposit in front of the dam and the boulders
     // lodged between its columns are not averaged with the open water behind it (the grid starts
     // at or before the flume's start)
@@ -122,8 +132,7 @@ WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t
     face_bin_ = g_.has_dam ? static_cast<int>(std::ceil(face / bin_length_)) : -1;
     grid_x0_ = face - std::max(face_bin_, 0) * bin_length_;
     bins_ = static_cast<int>(std::ceil((g_.length_m - grid_x0_) / bin_length_));
-    layers_ =
-        static_cast<int>(std::ceil(std::max(1.5 * g_.dam_height_m, 3.0 * s_.depth_m) / layer_));
+    layers_ = static_cast<int>(std::ceil(grid_height(s_, g_.dam_height_m) / layer_));
     const auto n = static_cast<std::size_t>(bins_) * static_cast<std::size_t>(layers_);
     bin_volume_.assign(n, 0.0);
     bin_area_.assign(n, 0.0);
@@ -305,10 +314,11 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
       // open at that bound is open at any chi, and skips the fixed point (most bins do)
       const double area_per_volume = bin_area_[at] / cell;
       const double resistance = s_.drag_coefficient * area_per_volume;
-      const bool open =
-          gradient > 0.0 && resistance > 0.0 &&
-          solid_u + std::sqrt(2.0 * g_.gravity * std::pow(eps, 2.7) * gradient / resistance) >= ud;
-      Seepage seep{1e30, 3.7};
+      const bool open = gradient > 0.0 && resistance > 0.0 &&
+                        solid_u + std::sqrt(2.0 * g_.gravity * std::pow(eps, kChiMax - 1.0) *
+                                            gradient / resistance) >=
+                            ud;
+      Seepage seep{1e30, kChiMax};
       if (!open)
         seep = seepage_slip(eps, area_per_volume, gradient, diameter, s_.drag_coefficient,
                             s_.water_density_kg_m3, s_.water_viscosity_pa_s, g_.gravity);

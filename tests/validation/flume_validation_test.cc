@@ -66,10 +66,8 @@ MemberResult run_member(CaseSettings settings) {
     const World* w = nullptr;
     const WaterFlow* flow = nullptr;
     std::vector<Balance> balance;
-    std::vector<std::pair<double, double>> cell;  // (t, load cell)
     void on_sample(const Sample& s) override {
       h.add(s);
-      cell.emplace_back(s.time_s, s.loads.load_cell_n);
       const BodyStore& b = w->bodies();
       double gx = 0.0, px = 0.0;
       for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
@@ -100,8 +98,8 @@ MemberResult run_member(CaseSettings settings) {
   out.steps = static_cast<long long>(w.steps());
   double later = 0.0;
   int later_n = 0;
-  for (const auto& [t, f] : keep.cell)
-    if (t >= out.summary.front_arrival_s + 5.0) later += f, ++later_n;
+  for (const LoadPoint& p : keep.h.points())
+    if (p.t_s >= out.summary.front_arrival_s + 5.0) later += keep.h.measured(p), ++later_n;
   out.later_n = later_n > 0 ? later / later_n : 0.0;
   Balance& m = out.plateau_balance;
   int n = 0;
@@ -276,10 +274,9 @@ Trend trend_of(const char* name, const std::vector<MemberResult>& rs) {
 // Issue 16's trend checks, on five seeds: the same flume at 15 deg loads the dam more and reaches
 // it earlier than at 11.4 deg, each by more than two standard errors of the difference (a
 // plateau's seed spread is 3-12 N: docs/validation.md); half the boulders over the same 6 s load
-// it less - the direction only: on 2026-12-24 five seeds gave 46.4 against 49.6 N, inside the
-// difference's standard error of 4.3 N (three seeds had it the other way, 50.2 against 49.4 N),
-// because the plateau is set by the deposit the first few hundred boulders build at the dam and
-// the later ones stop upstream of it (docs/validation.md, "Trends").
+// it less - the direction only: at d5c3f27 five seeds gave 38.0 against 48.0 N (four standard
+// errors); with the earlier calibration (rolling 0.25) 46.4 against 49.6 N, and three seeds had
+// it the other way round (docs/validation.md, "Trends").
 TEST(Validation, SteeperFlumeLoadsMoreAndEarlierHalfTheSupplyLoadsLess) {
   const Trend base = trend_of("paper's case (11.4 deg)", ensemble_of([](CaseSettings&) {}));
   const Trend steep =

@@ -380,11 +380,28 @@ TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
                         : "no end_of_stream, status " + std::to_string(st.error_code()) + ": " +
                               st.error_message();
     });
+  // the job finishes while the stalled stream is still open and unread: it did not wait for it
   const v1::Job j = wait_for(job.id(), final, 300);
   for (auto& t : readers) t.join();
+  ASSERT_EQ(j.state(), v1::SUCCEEDED);
+  // the stalled client now reads: the server kept its place (samples come from the store as the
+  // reader takes them), so it too gets every sample, in order, and the end of the stream
+  std::int64_t stalled_next = 0;
+  bool stalled_end = false;
+  {
+    v1::LoadBatch b;
+    while (!stalled_end && stalled->Read(&b)) {
+      for (const auto& s : b.samples()) {
+        if (s.seq() != stalled_next) ++gaps;
+        stalled_next = s.seq() + 1;
+      }
+      stalled_end = b.end_of_stream();
+    }
+  }
   stalled_ctx.TryCancel();
   stalled->Finish();
-  ASSERT_EQ(j.state(), v1::SUCCEEDED);
+  EXPECT_TRUE(stalled_end);
+  EXPECT_EQ(stalled_next, j.progress().load_samples());
   const double with = j.summary().steps() / j.summary().wall_s();
   std::printf(
       "engine: %.0f steps/s alone, %.0f steps/s with 19 readers and 1 stalled client "
@@ -394,9 +411,10 @@ TEST_F(Service, TwentyClientsOneStalledNeitherSlowsTheEngineNorTheOthers) {
   for (std::size_t k = 0; k < got.size(); ++k)
     EXPECT_EQ(static_cast<std::int64_t>(got[k]), j.progress().load_samples())
         << "reader " << k << ": " << ended[k] << " (see " << dir_ << "/server.log)";
-  // a stalled reader must not hold the engine back; 2 cores are shared with 20 readers here, so
-  // the bound is loose: blocking would show as a job that never finishes, not as 10 % less speed
-  EXPECT_GT(with, 0.4 * base);
+  // A stalled reader must not hold the engine back: checked above without a clock (the job
+  // finished while the stalled stream was open and unread; every reader got every sample). The
+  // speed ratio is printed for the record, not asserted: it measures how 20 reader threads share
+  // 2 cores with the engine, and a loaded machine failed a 40 % floor (39 %) with nothing wrong.
 }
 
 TEST_F(Service, HealthCheckAnswersServing) {

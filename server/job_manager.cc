@@ -386,6 +386,15 @@ std::shared_ptr<JobEntry> JobManager::find(const std::string& id) {
   return it == jobs_.end() ? nullptr : it->second;
 }
 
+std::shared_ptr<JobEntry> JobManager::find_by_request(const std::string& request_id) {
+  if (request_id.empty()) return nullptr;
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = by_request_.find(request_id);
+  if (it == by_request_.end()) return nullptr;
+  auto j = jobs_.find(it->second);
+  return j == jobs_.end() ? nullptr : j->second;
+}
+
 std::vector<std::shared_ptr<JobEntry>> JobManager::list() {
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<std::shared_ptr<JobEntry>> out;

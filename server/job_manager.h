@@ -119,6 +119,9 @@ class JobManager {
   // Removes a finished job and its files (FAILED_PRECONDITION while queued or running).
   Result<std::uint64_t> remove(const std::string& id);
   std::shared_ptr<JobEntry> find(const std::string& id);
+  // The job a submission with this request id made (nullptr: none, or it was removed). A sweep
+  // finds here the job it submitted for a point when a crash came before it stored the job's id.
+  std::shared_ptr<JobEntry> find_by_request(const std::string& request_id);
   std::vector<std::shared_ptr<JobEntry>> list();
   Result<v1::Job> cancel(const std::string& id);
   // Queues an INTERRUPTED job again (FAILED_PRECONDITION otherwise; RESOURCE_EXHAUSTED when the

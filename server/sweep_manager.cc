@@ -30,6 +30,12 @@ std::string point_name(const std::string& base, const ExpandedPoint& p) {
   return (base.empty() ? std::string("sweep") : base) + " [" + labels_text(p.labels) + "]";
 }
 
+// The request id a point's job is submitted with: the job manager keeps it, so a restarted server
+// finds the job again even when the crash came before sweep.pb stored the job's id.
+std::string point_request(const std::string& sweep_id, int k) {
+  return sweep_id + ".p" + std::to_string(k);
+}
+
 void set_labels(v1::SweepPoint* sp, const ExpandedPoint& p) {
   for (const auto& [f, v] : p.labels) {
     v1::Label* l = sp->add_labels();
@@ -84,6 +90,7 @@ Status SweepManager::start() {
     }
     for (const ExpandedPoint& p : points) e->cases.push_back(p.c);
     e->final = e->final || JobEntry::is_final(e->record.state());
+    e->cancel = e->record.cancel_requested();
     if (!e->record.request_id().empty()) by_request_[e->record.request_id()] = id;
     order_.push_back(id);
     sweeps_[id] = std::move(e);
@@ -201,11 +208,16 @@ v1::Sweep SweepManager::live(const Entry& e) {
   int running = 0, finals = 0, succeeded = 0, started = 0;
   for (int k = 0; k < s.points_size(); ++k) {
     v1::SweepPoint& p = *s.mutable_points(k);
+    // a point with no stored job id may still have a job: one submitted just before a crash,
+    // which the feeder adopts at its next round (found by its request id)
+    std::shared_ptr<JobEntry> orphan;
+    if (p.job_id().empty() && k != e.submitting && !JobEntry::is_final(p.state()))
+      orphan = jobs_.find_by_request(point_request(e.record.id(), k));
     if (k == e.submitting) {
       ++started;  // its job is being made: neither waiting nor ended
-    } else if (!p.job_id().empty()) {
+    } else if (!p.job_id().empty() || orphan) {
       ++started;
-      if (auto je = jobs_.find(p.job_id())) {
+      if (auto je = orphan ? orphan : jobs_.find(p.job_id())) {
         const v1::Job j = je->snapshot();
         p.set_state(j.state());
         *p.mutable_progress() = j.progress();
@@ -264,6 +276,11 @@ Result<v1::Sweep> SweepManager::cancel(const std::string& id) {
     // ended, as a finished job does
     if (v1::Sweep now = live(e); e.final || JobEntry::is_final(now.state())) return now;
     e.cancel = true;
+    // stored, so a restart neither feeds the remaining points nor leaves the jobs running; the
+    // cancel holds in memory even when the store cannot take it (the error says so)
+    e.record.set_cancel_requested(true);
+    if (Status s = save(e); !s)
+      spdlog::error("sweep {}: the cancel is not stored: {}", id, s.error().to_string());
     for (const v1::SweepPoint& p : e.record.points())
       if (!p.job_id().empty()) jobs.push_back(p.job_id());
   }
@@ -288,11 +305,12 @@ bool SweepManager::feed_once() {
     const std::string id = order_[i];
     Entry& e = *sweeps_[id];  // entries are never removed: the reference stays good
     if (e.final) continue;
+    if (e.cancel) changed = carry_out_cancel(e) || changed;
     for (int k = 0; k < e.record.points_size() && !e.cancel && !stopping_; ++k) {
       v1::SweepPoint* p = e.record.mutable_points(k);
       if (!p->job_id().empty() || JobEntry::is_final(p->state())) continue;
       if (jobs_.queued() >= room_limit) break;
-      const std::string request = id + ".p" + std::to_string(k);
+      const std::string request = point_request(id, k);
       const v1::Case c = e.cases[static_cast<std::size_t>(k)];
       // the job manager's submit builds the point's scene: not under the sweeps' lock
       e.submitting = k;
@@ -323,6 +341,30 @@ bool SweepManager::feed_once() {
       spdlog::info("sweep {} {}", id, v1::JobState_Name(now.state()));
     }
   }
+  return changed;
+}
+
+bool SweepManager::carry_out_cancel(Entry& e) {
+  bool changed = false;
+  for (int k = 0; k < e.record.points_size(); ++k) {
+    v1::SweepPoint* p = e.record.mutable_points(k);
+    if (k == e.submitting || JobEntry::is_final(p->state())) continue;
+    if (p->job_id().empty()) {
+      auto orphan = jobs_.find_by_request(point_request(e.record.id(), k));
+      if (!orphan) continue;
+      p->set_job_id(orphan->snapshot().id());
+      spdlog::warn(
+          "sweep {}: point {} had job {} unrecorded (a crash came before sweep.pb was "
+          "stored); it is cancelled with the sweep",
+          e.record.id(), k, p->job_id());
+      changed = true;
+    }
+    // again every round until it ends: a job whose cancel a crash lost was taken up again
+    if (auto je = jobs_.find(p->job_id()); je && !JobEntry::is_final(je->snapshot().state()))
+      (void)jobs_.cancel(p->job_id());
+  }
+  if (changed)
+    if (Status s = save(e); !s) spdlog::error("sweep {}: {}", e.record.id(), s.error().to_string());
   return changed;
 }
 

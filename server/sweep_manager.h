@@ -65,6 +65,10 @@ class SweepManager {
                                                 const std::string& print);
   void feed();       // the feeder thread
   bool feed_once();  // mu_ held; true when a record changed
+  // A cancelled sweep's jobs that have not ended cancelled (again: a crash may have lost the
+  // first cancel), and the jobs of points submitted just before a crash, which sweep.pb never
+  // recorded, found by their request ids and recorded (mu_ held; true when a record changed).
+  bool carry_out_cancel(Entry& e);
   Status save(const Entry& e) const;
   std::string dir_of(const std::string& id) const;
 

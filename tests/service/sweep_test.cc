@@ -1,10 +1,14 @@
 // Sweeps through a real sabodem-server: every point runs as a job and streams its loads under
 // its variation's labels; the point's results are those of the same case submitted alone; a
 // bad value is refused naming the point and the field, with nothing stored; a cancelled sweep
-// leaves nothing running; a sweep takes only half the queue; a kill -9 loses no point.
+// leaves nothing running, and stays cancelled through a kill -9 (its remaining points are not
+// fed, a job submitted just before the crash and never recorded is found and cancelled); a sweep
+// takes only half the queue; a kill -9 loses no point.
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "tests/support/service_fixture.h"
@@ -225,6 +229,93 @@ TEST_F(SweepsInASmallQueue, PointsWaitForRoomAndLeaveHalfTheQueueToOthers) {
   s = wait_sweep(s.id(), sweep_final, 600);
   EXPECT_EQ(s.state(), v1::SUCCEEDED);
   EXPECT_EQ(wait_for(single.id(), final).state(), v1::SUCCEEDED);
+}
+
+// One job at a time and one point in the queue at a time: what runs and what waits is known.
+class SweepsOnOneWorker : public Sweeps {
+ protected:
+  const std::vector<std::string> flags_{"--max-queue", "2", "--workers", "1"};
+  void SetUp() override { start(flags_); }
+};
+
+TEST_F(SweepsOnOneWorker, ACancelOutlivesAKilledServer) {
+  // one point in the queue at a time (half of 2): point 0 starts, point 1 waits in the queue,
+  // points 2 and 3 wait in the sweep when the cancel comes, and the server is killed at once
+  v1::Sweep s;
+  ASSERT_TRUE(
+      submit_sweep(sweep_of(small_case(5.0, 60), {{"seed", {"1", "2", "3", "4"}}}), &s).ok());
+  wait_sweep(s.id(), [](const v1::Sweep& x) {
+    return x.points_size() == 4 && x.points(0).state() == v1::RUNNING;
+  });
+  v1::CancelSweepRequest req;
+  req.set_id(s.id());
+  ASSERT_TRUE(stub_->CancelSweep(ctx().get(), req, &s).ok());
+  EXPECT_TRUE(s.cancel_requested());
+  server_->kill(SIGKILL);
+  server_ = std::make_unique<ServerProcess>(server_binary(), dir_, flags_);
+  ASSERT_TRUE(server_->start());
+  connect();
+  s = wait_sweep(s.id(), sweep_final, 120);
+  EXPECT_EQ(s.state(), v1::CANCELLED);
+  EXPECT_TRUE(s.cancel_requested());
+  for (const v1::SweepPoint& p : s.points()) {
+    EXPECT_EQ(p.state(), v1::CANCELLED) << p.index();
+    // the restarted server fed nothing more (a forgotten cancel would have run points 2 and 3)
+    if (p.index() >= 2) {
+      EXPECT_TRUE(p.job_id().empty()) << p.index() << ": " << p.job_id();
+    }
+  }
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(stub_->ListJobs(ctx().get(), v1::ListJobsRequest(), &jobs).ok());
+  for (const v1::Job& j : jobs.jobs()) EXPECT_TRUE(final(j)) << j.id();
+}
+
+TEST_F(SweepsOnOneWorker, AJobTheCrashLeftUnrecordedIsCancelledWithItsSweep) {
+  // a single job takes the worker, so the sweep's point 0 waits in the queue (and, the queue's
+  // half being full, the restarted feeder will not submit it again before the cancel comes)
+  v1::Job single;
+  ASSERT_TRUE(submit(small_case(30.0, 30), &single).ok());
+  wait_for(single.id(), [](const v1::Job& j) { return j.state() == v1::RUNNING; });
+  v1::Sweep s;
+  ASSERT_TRUE(submit_sweep(sweep_of(small_case(0.5), {{"seed", {"1", "2"}}}), &s).ok());
+  s = wait_sweep(s.id(), [](const v1::Sweep& x) {
+    return x.points_size() == 2 && !x.points(0).job_id().empty();
+  });
+  const std::string point_job = s.points(0).job_id();
+  server_->kill(SIGKILL);
+  // the crash came after the job manager stored point 0's job and before sweep.pb recorded it
+  const std::string record = dir_ + "/sweeps/" + s.id() + "/sweep.pb";
+  v1::Sweep stored;
+  {
+    std::ifstream in(record, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_TRUE(stored.ParseFromString(bytes)) << record;
+  }
+  ASSERT_EQ(stored.points(0).job_id(), point_job);
+  stored.mutable_points(0)->clear_job_id();
+  {
+    std::ofstream out(record, std::ios::binary | std::ios::trunc);
+    out << stored.SerializeAsString();
+  }
+  server_ = std::make_unique<ServerProcess>(server_binary(), dir_, flags_);
+  ASSERT_TRUE(server_->start());
+  connect();
+  v1::CancelSweepRequest req;
+  req.set_id(s.id());
+  ASSERT_TRUE(stub_->CancelSweep(ctx().get(), req, &s).ok());
+  s = wait_sweep(s.id(), sweep_final, 120);
+  EXPECT_EQ(s.state(), v1::CANCELLED);
+  EXPECT_EQ(s.points(0).job_id(), point_job);  // found by its request id, recorded again
+  EXPECT_EQ(wait_for(point_job, final).state(), v1::CANCELLED);
+  v1::CancelJobRequest cj;
+  cj.set_id(single.id());
+  v1::Job ignored;
+  EXPECT_TRUE(stub_->CancelJob(ctx().get(), cj, &ignored).ok());
+  EXPECT_TRUE(final(wait_for(single.id(), final)));
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(stub_->ListJobs(ctx().get(), v1::ListJobsRequest(), &jobs).ok());
+  EXPECT_EQ(jobs.jobs_size(), 2);  // the single job and point 0's: nothing submitted twice
+  for (const v1::Job& j : jobs.jobs()) EXPECT_TRUE(final(j)) << j.id();
 }
 
 TEST_F(Sweeps, AKilledServerGoesOnWithTheSweep) {

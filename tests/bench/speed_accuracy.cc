@@ -7,7 +7,8 @@
 //     rotation methods, from a small step to beyond the stability limit;
 //  2. the shipped case (cases/flume-1-40.json, or --case FILE) shrunk to a 1.8 m flume and 300
 //     boulders fed at its rate, so the study follows whatever calibration the case carries: the
-//     flexible dam multi-rate (both rotation methods) and single-rate, and a rigid dam, each as a
+//     flexible dam multi-rate (both rotation methods, and with the exact contact onset) and
+//     single-rate, and a rigid dam, each as a
 //     3-seed ensemble at the automatic step and at multiples until the run fails; errors of the
 //     ensemble means of the peak and plateau loads against the one-rate ensemble at the paper's
 //     dt = 1e-6 s, with the combined standard error beside them (a granular jam is chaotic:
@@ -73,29 +74,36 @@ void impact_study() {
   (void)p.prepare();
   const double auto_dt = p.dt();
   const double want = clipped_restitution(h);
-  for (double m : {0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0}) {
-    const double dt = m * auto_dt;
-    WorldSettings s = probe;
-    s.time_step.fixed_s = dt;
-    s.time_step.allow_above_critical = true;
-    World w(s, ContactLawTable(1, law));
-    w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-    (void)w.bodies().add(d);
-    (void)w.prepare();
-    const auto t0 = Clock::now();
-    bool touched = false, failed = false;
-    for (int i = 0; i < 1000000; ++i) {
-      if (!w.step()) {
-        failed = true;
-        break;
+  for (ContactOnset onset : {ContactOnset::kStep, ContactOnset::kExact}) {
+    ContactParams lw = law;
+    lw.onset = onset;
+    const std::string series =
+        onset == ContactOnset::kExact ? "impact h=0.8 exact onset" : "impact h=0.8";
+    for (double m : {0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0}) {
+      const double dt = m * auto_dt;
+      WorldSettings s = probe;
+      s.time_step.fixed_s = dt;
+      s.time_step.allow_above_critical = true;
+      World w(s, ContactLawTable(1, lw));
+      w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+      (void)w.bodies().add(d);
+      (void)w.prepare();
+      const auto t0 = Clock::now();
+      bool touched = false, failed = false;
+      for (int i = 0; i < 1000000; ++i) {
+        if (!w.step()) {
+          failed = true;
+          break;
+        }
+        const bool pushing = w.bodies().force[0].squaredNorm() > 0.0;
+        if (pushing) touched = true;
+        // out of contact (the exact onset's last step may still act after the law released)
+        if (touched && !pushing && w.bodies().position[0].z() > r) break;
       }
-      const bool pushing = w.bodies().force[0].squaredNorm() > 0.0;
-      if (pushing) touched = true;
-      if (touched && !pushing) break;
+      const double e = w.bodies().velocity[0].z() / v0;
+      g_points.push_back({series, "restitution", dt, m, seconds_since(t0), std::abs(e / want - 1.0),
+                          failed || !(e > 0.0), ""});
     }
-    const double e = w.bodies().velocity[0].z() / v0;
-    g_points.push_back({"impact h=0.8", "restitution", dt, m, seconds_since(t0),
-                        std::abs(e / want - 1.0), failed || !(e > 0.0), ""});
   }
 }
 
@@ -157,6 +165,9 @@ struct Scheme {
   RotationMethod method = RotationMethod::kQuaternion;
   bool multi_rate = true;
   std::vector<double> multiples;  // of the scheme's automatic (outer) step
+  // the contacts' normal force (kExact: touch and release inside the step, so restitution does
+  // not degrade with the step; does the flume then stay right at larger outer steps?)
+  ContactOnset onset = ContactOnset::kStep;
 };
 
 CaseSettings study_case(const Scheme& sc, double dt, std::uint64_t seed, bool quick) {
@@ -173,6 +184,7 @@ CaseSettings study_case(const Scheme& sc, double dt, std::uint64_t seed, bool qu
     c.boulders.supply_duration_s *= static_cast<double>(c.boulders.count) / full_count;
   c.numerics.rotation = sc.method;
   c.numerics.multi_rate = sc.multi_rate;
+  c.numerics.contact_onset = sc.onset;
   c.numerics.time_step_s = dt;
   c.numerics.allow_above_critical = true;
   c.numerics.threads = 1;
@@ -287,12 +299,18 @@ void flume_study(bool quick) {
       {"flume flexible multi-rate", false, RotationMethod::kQuaternion, true, {0.5, 1, 1.5, 2, 3}},
       {"flume flexible single-rate", false, RotationMethod::kQuaternion, false, {1, 1.35, 1.5}},
       {"flume flexible multi-rate posture", false, RotationMethod::kPostureMatrix, true, {1, 2}},
+      {"flume flexible multi-rate exact onset",
+       false,
+       RotationMethod::kQuaternion,
+       true,
+       {1, 2, 3},
+       ContactOnset::kExact},
       {"flume rigid", true, RotationMethod::kQuaternion, true, {1, 2, 3, 4}},
   };
   // the reference: the flexible dam, one rate, the paper's 1e-6 s, same seeds; the rigid dam
   // against its own one-rate 1e-6 s (a different structure)
   Scheme flexible_ref = schemes[1];
-  Scheme rigid_ref = schemes[3];
+  Scheme rigid_ref = schemes.back();  // the rigid dam
   const Ensemble ref = run_ensemble(flexible_ref, 1e-6, seeds, quick);
   const Ensemble ref_rigid = run_ensemble(rigid_ref, 1e-6, seeds, quick);
   for (const auto* r : {&ref, &ref_rigid})

@@ -138,8 +138,10 @@ CriticalStep HertzMindlin::critical_step(const Params& p, const PairInertia& m) 
   const double wn = std::sqrt(2.0 * p.effective_modulus * a * m.inv_mass_sum);
   out.dt_s = central_difference_critical_step(wn, zeta);
   out.mode = "Hertz normal";
+  // the tangential dashpot is sized on the pair's mass, the mode's mass is 1/rotation_sum: its
+  // damping ratio is zeta sqrt(m_eff rotation_sum) (the linear law's critical_step says why)
   const double wt = std::sqrt(8.0 * p.effective_shear_modulus * a * m.rotation_sum);
-  const double dtt = central_difference_critical_step(wt, zeta);
+  const double dtt = central_difference_critical_step(wt, zeta * std::sqrt(me * m.rotation_sum));
   if (dtt < out.dt_s) {
     out.dt_s = dtt;
     out.mode = "Mindlin tangential";

@@ -277,15 +277,20 @@ TEST(HertzMindlin, TheStepComesFromTheHertzStiffnessAtTheReferenceSpeed) {
   in.rotation_sum = 3.5 / mass;
   in.r_eff = r;
   const CriticalStep slow = HertzMindlin::critical_step(p, in);
-  {  // the closed form: 2/w (sqrt(1 + z^2) - z) of the stiffer mode at the largest overlap
+  {  // the closed form: the smaller 2/w (sqrt(1 + z^2) - z) of the two modes at the largest
+     // overlap; the tangential dashpot is sized on the mass, its mode's mass is 1/3.5 of it, so
+     // its damping ratio is z sqrt(3.5)
     const double v = p.reference_speed;
     const double d =
         std::pow(15.0 * mass * v * v / (16.0 * p.effective_modulus * std::sqrt(r)), 0.4);
     const double a = std::sqrt(r * d), z = std::sqrt(5.0 / 6.0) * p.damping_beta;
+    const double zt = z * std::sqrt(3.5);
     const double wn = std::sqrt(2.0 * p.effective_modulus * a / mass);
     const double wt = std::sqrt(8.0 * p.effective_shear_modulus * a * 3.5 / mass);
-    const double want = 2.0 / std::max(wn, wt) * (std::sqrt(1.0 + z * z) - z);
+    const double want = std::min(2.0 / wn * (std::sqrt(1.0 + z * z) - z),
+                                 2.0 / wt * (std::sqrt(1.0 + zt * zt) - zt));
     EXPECT_NEAR(slow.dt_s, want, 1e-9 * want);
+    EXPECT_STREQ(slow.mode, "Mindlin tangential");
   }
   p.reference_speed *= 32.0;  // 32^(1/5) = 2: the contact's frequency doubles
   const CriticalStep fast = HertzMindlin::critical_step(p, in);

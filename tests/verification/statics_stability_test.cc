@@ -120,5 +120,67 @@ TEST(Stability, MeasuredCriticalStepMatchesCentralDifferenceLimit) {
   }
 }
 
+// The tangential mode of a sphere stuck on a plane: the contact point's slip xi obeys
+// m_t xi'' + c_t xi' + K_s xi = 0 with 1/m_t = 1/m + r^2/I (the sphere rolls as it slips), so
+// w_t^2 = K_s (1/m + r^2/I), and the dashpot c_t = 2 h_t sqrt(m K_s) (the law's definition of
+// its tangential damping ratio h_t, on the pair's mass) damps that mode with the ratio
+// h_t sqrt(m / m_t) = h_t sqrt(3.5), not h_t.
+double tangential_growth(double dt, double kn, double ks, double ht) {
+  const double r = 0.0175;
+  ContactParams law = frictionless(kn, 0.0);
+  law.tangential_stiffness = ks;
+  law.tangential_damping_ratio = ht;
+  law.friction = 100.0;  // stuck: the spring is never capped
+  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
+  s.time_step.allow_above_critical = true;
+  s.stability.energy_budget_factor = 1e300;
+  World w(s, ContactLawTable(1, law));
+  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const std::uint32_t id = add_sphere(w, Vec3(0, 0, r - m * 9.81 / kn), r, Vec3(1e-9, 0, 0));
+  if (!w.prepare().ok()) return HUGE_VAL;
+  double early = 0.0, late = 0.0;
+  const int steps = 3000;
+  for (int i = 0; i < steps; ++i) {
+    if (!w.step().ok()) return HUGE_VAL;
+    const double a = std::abs(w.bodies().velocity[id].x());
+    if (i < 10) early = std::max(early, a);
+    if (i >= steps - 500) late = std::max(late, a);
+  }
+  return late / early;
+}
+
+TEST(Stability, TheTangentialModesLimitCountsTheDampingOnItsOwnMass) {
+  const double r = 0.0175, kn = 1e6, ks = 3.5e5;
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const double wt = std::sqrt(ks * 3.5 / m);
+  for (double ht : {0.0, 0.3, 0.8}) {
+    const double theory = central_difference_limit(wt, ht * std::sqrt(3.5));
+    double lo = 0.3 * theory, hi = 3.0 * theory;
+    for (int it = 0; it < 14; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (tangential_growth(mid, kn, ks, ht) < 1.5 ? lo : hi) = mid;
+    }
+    const double measured = 0.5 * (lo + hi);
+    // the engine's own limit for the pair (what the automatic step is a fraction of)
+    ContactParams law = frictionless(kn, 0.0);
+    law.tangential_stiffness = ks;
+    law.tangential_damping_ratio = ht;
+    law.friction = 100.0;
+    World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
+    w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+    add_sphere(w, Vec3(0, 0, r), r);
+    ASSERT_TRUE(w.prepare().ok());
+    const double engine = w.dt() / w.settings().time_step.contact_fraction;
+    std::printf(
+        "h_t=%.1f: measured tangential limit %.4e s, 2/w_t (sqrt(1+h^2)-h) with "
+        "h = h_t sqrt(3.5): %.4e s (%.2f %%); the engine's limit %.4e s (%s)\n",
+        ht, measured, theory, 100.0 * (measured / theory - 1.0), engine,
+        w.time_step().limited_by.c_str());
+    EXPECT_NEAR(measured, theory, 0.10 * theory);
+    EXPECT_LE(engine, 1.02 * measured);  // the engine's limit is not above the real one
+  }
+}
+
 }  // namespace
 }  // namespace sabodem::testing

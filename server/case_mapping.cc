@@ -441,6 +441,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(w, voidage_drag, fl.voidage_drag);
   TAKE(w, water_viscosity_pa_s, fl.water_viscosity_pa_s);
   TAKE(w, buoyancy_against_gravity, fl.buoyancy_against_gravity);
+  TAKE(w, turbulence_along_flow, fl.turbulence_along_flow);
   TAKE(w, trapping_profile_at_dam_depth, fl.trapping_profile_at_dam_depth);
 
   const v1::Contact& ct = c.contact();
@@ -577,6 +578,7 @@ v1::Case to_proto(const CaseSettings& s) {
   w->set_voidage_drag(fl.voidage_drag);
   w->set_water_viscosity_pa_s(fl.water_viscosity_pa_s);
   w->set_buoyancy_against_gravity(fl.buoyancy_against_gravity);
+  w->set_turbulence_along_flow(fl.turbulence_along_flow);
   w->set_trapping_profile_at_dam_depth(fl.trapping_profile_at_dam_depth);
 
   contact_to(s.contact.boulder_boulder, s.contact.boulder_boulder_law,

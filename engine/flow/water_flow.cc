@@ -463,7 +463,7 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
     }
     Vec3 u(ud, 0.0, 0.0);
     if (boulder && s_.turbulence && h <= hc && b.id[i] < uz_factor_.size())
-      u.z() = uz_factor_[b.id[i]] * ud;
+      (s_.turbulence_along_flow ? u.x() : u.z()) += uz_factor_[b.id[i]] * ud;
     const Vec3 rel = u - b.velocity[i];
     // a captured boulder (the same test as Eq. 12's) is shielded by the deposit around it
     const bool in_trap = g_.has_dam && x.x() >= trap_start && x.x() <= trap_end;

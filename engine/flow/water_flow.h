@@ -45,6 +45,10 @@ struct FlowSettings {
   // trapping domain (the paper writes h'), in place of the local depth.
   bool buoyancy_against_gravity = false;
   bool trapping_profile_at_dam_depth = false;
+  // And Eq. 19's turbulent component along the flow ("tangential direction", read as the bed's
+  // tangent): u = (1 + f) U_d along the bed, f drawn as for the normal reading, in place of
+  // u_z = f U_d normal to the bed.
+  bool turbulence_along_flow = false;
   // Length of the trapping domain upstream of the dam, at least; it reaches further upstream when
   // the deposit does (the dammed water stands over the whole deposit).
   double trapping_length_m = 0.5;

@@ -101,6 +101,37 @@ TEST(WaterFlow, BuoyancyAgainstGravityIsArchimedesInStillWater) {
   EXPECT_NEAR(f.z(), weight * std::cos(th), 1e-12);
 }
 
+// The drag on a boulder at rest in the supercritical approach flow, buoyancy off, under either
+// reading of Eq. 19's turbulent component (the same seed: the same factor f).
+Vec3 approach_drag(bool along_flow) {
+  FlowSettings s;
+  s.advancing_front = false;
+  s.buoyancy = false;
+  s.turbulence_along_flow = along_flow;
+  FlowGeometry g;
+  g.down = Vec3(std::sin(deg_to_rad(11.4)), 0.0, -std::cos(deg_to_rad(11.4)));
+  g.has_dam = false;
+  WaterFlow f(s, g, 7);
+  World w(settings(Vec3::Zero(), 1e-6), ContactLawTable());
+  add_sphere(w, Vec3(1.0, 0.0, 0.05), 0.017);
+  BodyStore& b = w.bodies();
+  f.begin_step(b, 0.0, 1e-6, 1);
+  f.apply(b, 0.0, 1e-6, 0, b.size(), 0);
+  return b.force[0];
+}
+
+TEST(WaterFlow, TurbulenceAlongTheFlowScalesTheVelocityByOnePlusF) {
+  // normal to the bed (ours): u = U_d (1, 0, f), so F_z / F_x = f; along the flow:
+  // u = ((1 + f) U_d, 0, 0), so F_z = 0 and F_x is (1 + f)^2 / sqrt(1 + f^2) times ours
+  const Vec3 normal = approach_drag(false), along = approach_drag(true);
+  ASSERT_GT(normal.x(), 0.0);
+  const double f = normal.z() / normal.x();
+  EXPECT_LT(f, 0.0);  // Eq. 19's mean is -0.15: this draw too is negative
+  EXPECT_GE(f, -0.3);
+  EXPECT_EQ(along.z(), 0.0);
+  EXPECT_NEAR(along.x() / normal.x(), (1 + f) * (1 + f) / std::sqrt(1 + f * f), 1e-12);
+}
+
 TEST(WaterFlow, TrappingProfileAtTheDamDepthUsesHsThroughoutTheDomain) {
   FlowSettings s;
   s.turbulence = false;

@@ -263,6 +263,7 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   s.flow.water_viscosity_pa_s = 2e-3;
   s.flow.buoyancy_against_gravity = true;
   s.flow.trapping_profile_at_dam_depth = true;
+  s.flow.turbulence_along_flow = true;
   s.dam.beam_levels = {0.3, 0.6, 1.0};
   s.numerics.rotation = RotationMethod::kPostureMatrix;
   const v1::Case p = server::to_proto(s);
@@ -274,6 +275,7 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   EXPECT_EQ(back.flow.water_viscosity_pa_s, 2e-3);
   EXPECT_TRUE(back.flow.buoyancy_against_gravity);
   EXPECT_TRUE(back.flow.trapping_profile_at_dam_depth);
+  EXPECT_TRUE(back.flow.turbulence_along_flow);
   EXPECT_EQ(back.dam.beam_levels, s.dam.beam_levels);
   EXPECT_EQ(back.numerics.rotation, RotationMethod::kPostureMatrix);
   EXPECT_EQ(server::case_to_json(server::to_proto(back)), server::case_to_json(p));

@@ -4,11 +4,13 @@
 // closed form of the clipped law, for steps 0.01 .. 5 x the automatic step, both schemes
 // (ContactParams::onset). Each run is a few hundred steps; the whole table takes seconds.
 //
-//   onset_accuracy [--h 0.8] [--phases 16]
+//   onset_accuracy [--h 0.8] [--phases 16] [--dt S]
+// --dt S: one row at that step instead (2e-5 s: the peer kit's step, docs/speed-accuracy.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "tests/support/closed_forms.h"
 #include "tests/support/scenes.h"
@@ -66,14 +68,17 @@ Errors scan(double h, ContactOnset onset, double dt, int phases) {
 int run(int argc, char** argv) {
   double h = 0.8;
   int phases = 16;
+  double fixed_dt = 0.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     if (k == "--h") {
       h = std::stod(argv[i + 1]);
     } else if (k == "--phases") {
       phases = std::stoi(argv[i + 1]);
+    } else if (k == "--dt") {
+      fixed_dt = std::stod(argv[i + 1]);
     } else {
-      std::fprintf(stderr, "usage: onset_accuracy [--h 0.8] [--phases 16]\n");
+      std::fprintf(stderr, "usage: onset_accuracy [--h 0.8] [--phases 16] [--dt S]\n");
       return 2;
     }
   }
@@ -92,7 +97,9 @@ int run(int argc, char** argv) {
       h, kV0, automatic, phases);
   std::printf("%-11s %-8s %10s %10s %10s   %-8s %10s %10s %10s\n", "step/auto", "", "e", "tc",
               "peak", "", "e", "tc", "peak");
-  for (double k : {0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0}) {
+  std::vector<double> multiples = {0.01, 0.03, 0.1, 0.3, 1.0, 2.0, 3.0, 4.0, 4.5, 5.0};
+  if (fixed_dt > 0.0) multiples = {fixed_dt / automatic};
+  for (double k : multiples) {
     const Errors a = scan(h, ContactOnset::kStep, k * automatic, phases);
     const Errors b = scan(h, ContactOnset::kExact, k * automatic, phases);
     const auto row = [](const Errors& x, char* buf, std::size_t n) {

@@ -1,5 +1,6 @@
 // speed_accuracy: how much accuracy each time step buys, and where each method breaks.
 //   speed_accuracy OUT_DIR [--quick] [--case FILE]
+//   speed_accuracy OUT_DIR --replot CSV   (the chart again from a run's speed_accuracy.csv)
 // writes OUT_DIR/speed_accuracy.csv and OUT_DIR/speed-accuracy.svg/.png (docs/speed-accuracy.md).
 //
 //  1. verification: normal impact sphere-plane at h = 0.8 (restitution against the closed form),
@@ -21,6 +22,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -429,8 +431,8 @@ void chart(const std::string& path) {
         (void)first;
         first = false;
       }
-      cairo_set_font_size(cr, 12);
-      cairo_move_to(cr, ox + 10, oy + ph + 34 + 15 * static_cast<double>(si));
+      cairo_set_font_size(cr, 11);  // five series fit above the next row's title
+      cairo_move_to(cr, ox + 10, oy + ph + 30 + 12 * static_cast<double>(si));
       cairo_show_text(cr, ("o " + series[si]).c_str());
     }
   }
@@ -447,6 +449,33 @@ void chart(const std::string& path) {
 }
 
 }  // namespace
+
+// A run's points from its speed_accuracy.csv (the format main writes: two quoted fields).
+bool read_points(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return false;  // the header
+  while (std::getline(in, line)) {
+    // "series",metric,dt,multiple,wall,error,failed,"note"
+    const std::size_t q = line.find('"', 1);
+    if (line.empty() || line[0] != '"' || q == std::string::npos) return false;
+    Point p;
+    p.series = line.substr(1, q - 1);
+    std::istringstream rest(line.substr(q + 2));
+    std::string f;
+    std::vector<std::string> v;
+    for (int k = 0; k < 6 && std::getline(rest, f, ','); ++k) v.push_back(f);
+    if (v.size() != 6) return false;
+    p.metric = v[0];
+    p.dt = std::stod(v[1]);
+    p.multiple = std::stod(v[2]);
+    p.wall_s = std::stod(v[3]);
+    p.error = std::stod(v[4]);
+    p.failed = v[5] == "1";
+    g_points.push_back(p);
+  }
+  return !g_points.empty();
+}
 
 // The case as the service would take it: parsed, mapped and validated, every problem named.
 bool load_case(const std::string& path) {
@@ -468,18 +497,32 @@ int main(int argc, char** argv) {
   std::string out = ".";
   std::string case_path = std::string(SABODEM_SOURCE_DIR) + "/cases/flume-1-40.json";
   bool quick = false;
+  std::string replot;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") {
       quick = true;
+    } else if (a == "--replot" && i + 1 < argc) {
+      replot = argv[++i];
     } else if (a == "--case" && i + 1 < argc) {
       case_path = argv[++i];
     } else if (!a.empty() && a[0] != '-') {
       out = a;
     } else {
-      std::fprintf(stderr, "usage: speed_accuracy OUT_DIR [--quick] [--case FILE]\n");
+      std::fprintf(
+          stderr, "usage: speed_accuracy OUT_DIR [--quick] [--case FILE] | OUT_DIR --replot CSV\n");
       return 2;
     }
+  }
+  if (!replot.empty()) {
+    if (!read_points(replot)) {
+      std::fprintf(stderr, "speed_accuracy: %s: not a speed_accuracy.csv\n", replot.c_str());
+      return 2;
+    }
+    chart(out + "/speed-accuracy.svg");
+    chart(out + "/speed-accuracy.png");
+    std::printf("wrote %s/speed-accuracy.svg/.png from %s\n", out.c_str(), replot.c_str());
+    return 0;
   }
   if (!load_case(case_path)) return 2;
   impact_study();

@@ -91,6 +91,7 @@ Status SweepManager::start() {
     for (const ExpandedPoint& p : points) e->cases.push_back(p.c);
     e->final = e->final || JobEntry::is_final(e->record.state());
     e->cancel = e->record.cancel_requested();
+    if (!e->final) adopt_unrecorded_jobs(*e);
     if (!e->record.request_id().empty()) by_request_[e->record.request_id()] = id;
     order_.push_back(id);
     sweeps_[id] = std::move(e);
@@ -208,16 +209,11 @@ v1::Sweep SweepManager::live(const Entry& e) {
   int running = 0, finals = 0, succeeded = 0, started = 0;
   for (int k = 0; k < s.points_size(); ++k) {
     v1::SweepPoint& p = *s.mutable_points(k);
-    // a point with no stored job id may still have a job: one submitted just before a crash,
-    // which the feeder adopts at its next round (found by its request id)
-    std::shared_ptr<JobEntry> orphan;
-    if (p.job_id().empty() && k != e.submitting && !JobEntry::is_final(p.state()))
-      orphan = jobs_.find_by_request(point_request(e.record.id(), k));
     if (k == e.submitting) {
       ++started;  // its job is being made: neither waiting nor ended
-    } else if (!p.job_id().empty() || orphan) {
+    } else if (!p.job_id().empty()) {
       ++started;
-      if (auto je = orphan ? orphan : jobs_.find(p.job_id())) {
+      if (auto je = jobs_.find(p.job_id())) {
         const v1::Job j = je->snapshot();
         p.set_state(j.state());
         *p.mutable_progress() = j.progress();
@@ -305,7 +301,7 @@ bool SweepManager::feed_once() {
     const std::string id = order_[i];
     Entry& e = *sweeps_[id];  // entries are never removed: the reference stays good
     if (e.final) continue;
-    if (e.cancel) changed = carry_out_cancel(e) || changed;
+    if (e.cancel) carry_out_cancel(e);
     for (int k = 0; k < e.record.points_size() && !e.cancel && !stopping_; ++k) {
       v1::SweepPoint* p = e.record.mutable_points(k);
       if (!p->job_id().empty() || JobEntry::is_final(p->state())) continue;
@@ -344,28 +340,30 @@ bool SweepManager::feed_once() {
   return changed;
 }
 
-bool SweepManager::carry_out_cancel(Entry& e) {
+void SweepManager::carry_out_cancel(Entry& e) {
+  // again every round until they end: a job whose cancel a crash lost was taken up again
+  for (int k = 0; k < e.record.points_size(); ++k) {
+    const v1::SweepPoint& p = e.record.points(k);
+    if (k == e.submitting || p.job_id().empty() || JobEntry::is_final(p.state())) continue;
+    if (auto je = jobs_.find(p.job_id()); je && !JobEntry::is_final(je->snapshot().state()))
+      (void)jobs_.cancel(p.job_id());
+  }
+}
+
+void SweepManager::adopt_unrecorded_jobs(Entry& e) {
   bool changed = false;
   for (int k = 0; k < e.record.points_size(); ++k) {
     v1::SweepPoint* p = e.record.mutable_points(k);
-    if (k == e.submitting || JobEntry::is_final(p->state())) continue;
-    if (p->job_id().empty()) {
-      auto orphan = jobs_.find_by_request(point_request(e.record.id(), k));
-      if (!orphan) continue;
-      p->set_job_id(orphan->snapshot().id());
-      spdlog::warn(
-          "sweep {}: point {} had job {} unrecorded (a crash came before sweep.pb was "
-          "stored); it is cancelled with the sweep",
-          e.record.id(), k, p->job_id());
-      changed = true;
-    }
-    // again every round until it ends: a job whose cancel a crash lost was taken up again
-    if (auto je = jobs_.find(p->job_id()); je && !JobEntry::is_final(je->snapshot().state()))
-      (void)jobs_.cancel(p->job_id());
+    if (!p->job_id().empty() || JobEntry::is_final(p->state())) continue;
+    auto je = jobs_.find_by_request(point_request(e.record.id(), k));
+    if (!je) continue;
+    p->set_job_id(je->snapshot().id());
+    spdlog::warn("sweep {}: point {} has job {}, which a crash kept out of sweep.pb; recorded",
+                 e.record.id(), k, p->job_id());
+    changed = true;
   }
   if (changed)
     if (Status s = save(e); !s) spdlog::error("sweep {}: {}", e.record.id(), s.error().to_string());
-  return changed;
 }
 
 void SweepManager::feed() {

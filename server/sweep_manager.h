@@ -65,10 +65,12 @@ class SweepManager {
                                                 const std::string& print);
   void feed();       // the feeder thread
   bool feed_once();  // mu_ held; true when a record changed
-  // A cancelled sweep's jobs that have not ended cancelled (again: a crash may have lost the
-  // first cancel), and the jobs of points submitted just before a crash, which sweep.pb never
-  // recorded, found by their request ids and recorded (mu_ held; true when a record changed).
-  bool carry_out_cancel(Entry& e);
+  // A cancelled sweep's jobs that have not ended cancelled, again each round: a crash may have
+  // lost the first cancel (mu_ held).
+  void carry_out_cancel(Entry& e);
+  // At load: the jobs of points submitted just before a crash, which sweep.pb never recorded,
+  // found by their request ids and recorded, so every later step sees them as any point's job.
+  void adopt_unrecorded_jobs(Entry& e);
   Status save(const Entry& e) const;
   std::string dir_of(const std::string& id) const;
 

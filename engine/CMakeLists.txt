@@ -20,6 +20,7 @@ add_library(sabodem_engine
   contact/pair_partition.cc
   contact/contact_solver.cc
   bonds/connect_springs.cc
+  bonds/grain_bonds.cc
   integrate/integrator.cc
   integrate/posture_matrix.cc
   timestep/time_step.cc

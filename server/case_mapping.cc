@@ -420,6 +420,10 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(b, initial_velocity_mps, s.boulders.initial_velocity_mps);
   TAKE(b, supply_duration_s, s.boulders.supply_duration_s);
   TAKE(b, supply_height_m, s.boulders.supply_height_m);
+  TAKE(b, grain_members, s.boulders.grain.members);
+  TAKE(b, grain_aspect_ratio, s.boulders.grain.aspect_ratio);
+  TAKE(b, grain_bond_stiffness_n_per_m, s.boulders.grain_bonds.stiffness_n_per_m);
+  TAKE(b, grain_bond_damping_ratio, s.boulders.grain_bonds.damping_ratio);
 
   const v1::Flow& w = c.flow();
   FlowSettings& fl = s.flow;
@@ -557,6 +561,10 @@ v1::Case to_proto(const CaseSettings& s) {
   b->set_initial_velocity_mps(s.boulders.initial_velocity_mps);
   b->set_supply_duration_s(s.boulders.supply_duration_s);
   b->set_supply_height_m(s.boulders.supply_height_m);
+  b->set_grain_members(s.boulders.grain.members);
+  b->set_grain_aspect_ratio(s.boulders.grain.aspect_ratio);
+  b->set_grain_bond_stiffness_n_per_m(s.boulders.grain_bonds.stiffness_n_per_m);
+  b->set_grain_bond_damping_ratio(s.boulders.grain_bonds.damping_ratio);
 
   v1::Flow* w = c.mutable_flow();
   const FlowSettings& fl = s.flow;

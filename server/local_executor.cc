@@ -92,6 +92,8 @@ void count_boulders(const World& w, const CaseSettings& c, std::int64_t& trapped
   const BodyStore& b = w.bodies();
   const double back = c.dam.upstream_face_x_m + c.dam.depth_m;
   for (std::size_t i = b.boulder_begin(); i < b.size(); ++i) {
+    // a multi-sphere grain counts once, by its first member
+    if (b.grain[i] >= 0 && b.grain[i] != static_cast<std::int32_t>(b.id[i])) continue;
     const double x = b.position[i].x();
     if (x > back) {
       ++passed;

@@ -28,6 +28,7 @@ sabodem_test(engine_verification verification
     verification/multi_rate_test.cc
     verification/checkpoint_test.cc
     verification/voidage_drag_test.cc
+    verification/grain_test.cc
     support/chute_scene.cc
   LIBS sabodem_engine)
 

@@ -191,6 +191,8 @@ Status NeighbourGrid::build(BodyStore& b, const std::vector<Plane>& planes,
     for_each_near(b.position[a], [&](std::uint32_t j) {
       const bool boulder = j >= b0;
       if (boulder && j <= a) return;  // each boulder pair once, from its lower index
+      // the spheres of one grain overlap by design and are held by its bonds, never by contact
+      if (boulder && b.grain[a] >= 0 && b.grain[a] == b.grain[j]) return;
       if (!candidate(a, j)) return;
       PairKind kind = PairKind::kBoulderBoulder;
       if (!boulder)

@@ -462,8 +462,11 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
       ud *= ratio;  // no faster than the seepage through the boulders around it
     }
     Vec3 u(ud, 0.0, 0.0);
-    if (boulder && s_.turbulence && h <= hc && b.id[i] < uz_factor_.size())
-      (s_.turbulence_along_flow ? u.x() : u.z()) += uz_factor_[b.id[i]] * ud;
+    // one draw per boulder: a multi-sphere grain's members share their first member's (ids of
+    // first members are ids of the store, so the table covers them)
+    const std::uint32_t draw = b.grain[i] >= 0 ? static_cast<std::uint32_t>(b.grain[i]) : b.id[i];
+    if (boulder && s_.turbulence && h <= hc && draw < uz_factor_.size())
+      (s_.turbulence_along_flow ? u.x() : u.z()) += uz_factor_[draw] * ud;
     const Vec3 rel = u - b.velocity[i];
     // a captured boulder (the same test as Eq. 12's) is shielded by the deposit around it
     const bool in_trap = g_.has_dam && x.x() >= trap_start && x.x() <= trap_end;

@@ -104,6 +104,7 @@ BoulderFeedSettings feed_settings(const CaseSettings& c, double release_x) {
   s.box_lo = Vec3(release_x - 4.0 * b.diameter_max_m, -0.5 * c.flume.width_m, 0.0);
   s.box_hi = Vec3(release_x, 0.5 * c.flume.width_m, height);
   s.velocity = Vec3(b.initial_velocity_mps, 0.0, 0.0);
+  s.grain = b.grain;
   return s;
 }
 
@@ -175,6 +176,23 @@ std::vector<Error> validate_case(const CaseSettings& c) {
       b.supply_height_m >= 0.0 && b.supply_height_m <= f.wall_height_m, "boulders.supply_height_m",
       "must be 0 (the flow depth) or in (0, flume.wall_height_m = " + num(f.wall_height_m) + " m]",
       b.supply_height_m);
+  v.need(b.grain.members >= 1 && b.grain.members <= 4, "boulders.grain_members",
+         "must be 1 (spheres) to 4", b.grain.members);
+  if (b.grain.members > 1) {
+    v.need(b.fed(), "boulders.grain_members",
+           "above 1 needs a fed supply (boulders.supply_duration_s > 0): the pile is a lattice of "
+           "spheres",
+           b.grain.members);
+    // above 2 the members would no longer overlap their neighbours: not one grain
+    v.need(b.grain.aspect_ratio > 1.0 && b.grain.aspect_ratio <= 2.0, "boulders.grain_aspect_ratio",
+           "must be in (1, 2]", b.grain.aspect_ratio);
+    v.need(
+        finite_positive(b.grain_bonds.stiffness_n_per_m) && b.grain_bonds.stiffness_n_per_m <= 1e12,
+        "boulders.grain_bond_stiffness_n_per_m", "must be in (0, 1e12]",
+        b.grain_bonds.stiffness_n_per_m);
+    v.need(b.grain_bonds.damping_ratio >= 0.0 && b.grain_bonds.damping_ratio <= 10.0,
+           "boulders.grain_bond_damping_ratio", "must be in [0, 10]", b.grain_bonds.damping_ratio);
+  }
   if (v.errors.empty() && b.count > 0) {
     const PileLayout p = pile_layout(c);
     if (p.release_x <= 0.0) {
@@ -371,6 +389,7 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.load_cell_filter_hz = c.output.load_cell_filter_hz;
   ws.time_step.multi_rate = c.numerics.multi_rate;
   ws.time_step.inner_steps = c.numerics.inner_steps;
+  ws.grain_bonds = c.boulders.grain_bonds;
 
   const PileLayout pile = pile_layout(c);
   const BoulderFeedSettings feed = feed_settings(c, pile.release_x);

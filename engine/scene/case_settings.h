@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "engine/bonds/grain_bonds.h"
 #include "engine/contact/contact_params.h"
 #include "engine/flow/water_flow.h"
 #include "engine/integrate/integrator.h"
@@ -38,6 +39,9 @@ struct BoulderSettings {
   // long, supply_height_m deep), moving at initial_velocity_mps.
   double supply_duration_s = 0.0;
   double supply_height_m = 0.0;  // 0: the flow depth (flow.depth_m), at least one diameter
+  // Multi-sphere grains (bonds/grain_bonds.h): members 1 is a plain sphere.
+  GrainShape grain = {1, 1.5};
+  GrainBondSettings grain_bonds = {1.0e6, 0.3};
   bool fed() const { return supply_duration_s > 0.0; }
 };
 

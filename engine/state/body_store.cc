@@ -39,6 +39,7 @@ void BodyStore::for_each_column(F&& f) {
   f(kind);
   f(material);
   f(member);
+  f(grain);
   f(node_start);
   f(node_end);
   f(external_force);
@@ -106,6 +107,17 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
     return Error::invalid("position", "must be finite");
   if (d.kind == BodyKind::kBoulder && d.shape != Shape::kSphere)
     return Error::invalid("shape", "boulders are spheres");
+  std::int32_t grain_of = -1;
+  if (d.grain_member >= 0 && d.kind != BodyKind::kBoulder)
+    return Error::invalid("grain_member", "only boulders are members of grains");
+  if (d.grain_member > 0) {  // joins the grain of the body added last
+    if (size() == 0 || grain.back() < 0)
+      return Error::invalid("grain_member", "a grain's member " + std::to_string(d.grain_member) +
+                                                " must follow the grain's first member");
+    grain_of = grain.back();
+  } else if (d.grain_member == 0) {
+    grain_of = static_cast<std::int32_t>(next_id_);
+  }
   if (d.kind == BodyKind::kBoulder) {
     any_boulder_ = true;
   } else if (any_boulder_) {
@@ -150,6 +162,7 @@ Result<std::uint32_t> BodyStore::add(const BodyDesc& d) {
   kind.push_back(d.kind);
   material.push_back(d.material);
   member.push_back(d.member);
+  grain.push_back(grain_of);
   node_start.push_back(-1);
   node_end.push_back(-1);
   external_force.push_back(Vec3::Zero());

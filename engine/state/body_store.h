@@ -33,6 +33,10 @@ struct BodyDesc {
   bool fixed = false;         // infinite mass: never moves (anchors, static cylinders)
   std::uint16_t material = 0;
   std::int32_t member = -1;  // structure member this element belongs to, -1 if none
+  // A boulder that is one sphere of a multi-sphere grain (bonds/grain_bonds.h): its place among
+  // the grain's members, 0 for the first; the others are added right after it, in order.
+  // -1: a boulder on its own.
+  std::int32_t grain_member = -1;
 };
 
 class BodyStore {
@@ -95,6 +99,9 @@ class BodyStore {
   std::vector<BodyKind> kind;
   std::vector<std::uint16_t> material;
   std::vector<std::int32_t> member;
+  // boulders: the id of the grain's first member for the spheres of a multi-sphere grain (they
+  // never touch each other), -1 for a lone boulder
+  std::vector<std::int32_t> grain;
   std::vector<std::int32_t> node_start;  // joint node at the cylinder's -x end, -1 = free end
   std::vector<std::int32_t> node_end;    // joint node at the cylinder's +x end, -1 = free end
   std::vector<Vec3> external_force;      // applied loads (tests, load cases); zero by default

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "engine/bonds/grain_bonds.h"
 #include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
 
@@ -19,6 +20,9 @@ class BoulderSource {
   // The lightest boulder this source can emit, so that the time step covers bodies that do not
   // exist yet when it is chosen.
   virtual BodyDesc lightest() const = 0;
+  // The shape of its boulders: multi-sphere grains come as their members, in order
+  // (BodyDesc::grain_member), and the world bonds them; lightest() is then the lightest member.
+  virtual GrainShape grain() const { return {}; }
   // Boulders still to come; 0 once the source is spent.
   virtual std::size_t remaining() const = 0;
   // What the source carries from step to step (how many it has emitted, its random state), for

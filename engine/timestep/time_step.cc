@@ -136,6 +136,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
       }
   rep.contact_critical_s = slow.dt;
   rep.structure_critical_s = fast.dt;
+  rep.grain_bond_critical_s = s.grain_bond_critical_s;
 
   Limit frame;
   rep.spring_bound_s = inf;
@@ -152,7 +153,23 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
   // the inner step's stability limit, and the step its fractions allow
   const Limit inner = fast.dt < frame.dt ? fast : frame;
   const double inner_max = std::min(cf * fast.dt, sf * frame.dt);
-  const double outer_max = cf * slow.dt;
+  double outer_max = cf * slow.dt;
+  // the grains' bonds step with the boulders, at their own fraction: theirs is the limit the
+  // outer step answers to when it is what sets the step
+  const double bond = s.grain_bond_critical_s;
+  if (sf * bond < outer_max) {
+    outer_max = sf * bond;
+    slow.dt = bond;
+    slow.by = "grain bonds";
+  }
+  // a given step must also keep within the bonds' bound when the contacts set the automatic one
+  if (s.fixed_s > bond && !s.allow_above_critical) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "must be <= the grain bonds' stability bound " << bond << " s (boulders.grain_*), got "
+       << s.fixed_s << " s; leave it 0 to choose one";
+    return Error::invalid("numerics.time_step_s", os.str());
+  }
   const bool split = s.multi_rate && any_boulder && std::isfinite(inner_max) &&
                      (s.fixed_s > 0.0 ? s.fixed_s : outer_max) > inner_max;
 

@@ -18,6 +18,7 @@
 // Single-rate: every body on the smallest of all three.
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include "engine/bonds/connect_springs.h"
@@ -35,6 +36,9 @@ struct TimeStepSettings {
   bool multi_rate = true;             // the frame on its own inner step; false: single-rate
   int inner_steps = 0;                // > 0: this many inner steps per outer step (checked)
   bool allow_above_critical = false;  // only for stability studies: run a step above the limit
+  // Set by the world from its grains (bonds/grain_bonds.h): a bound on the bonds' limit, so it is
+  // taken at spring_fraction like the frame's; +inf: no multi-sphere grains.
+  double grain_bond_critical_s = std::numeric_limits<double>::infinity();
 };
 
 struct TimeStepReport {
@@ -47,12 +51,13 @@ struct TimeStepReport {
   double structure_critical_s = 0.0;  // boulders against mobile structure elements; +inf: none
   double spring_critical_s = 0.0;     // +inf when there are no connect springs
   double spring_bound_s = 0.0;        // the same from Gershgorin's bound (never above the true one)
-  double critical_s = 0.0;            // the limit the outer step answers to
-  double inner_critical_s = 0.0;      // the limit the inner step answers to
-  double margin = 0.0;                // dt / critical
-  double inner_margin = 0.0;          // inner_dt / inner_critical
+  double grain_bond_critical_s = 0.0;  // +inf when there are no grains
+  double critical_s = 0.0;             // the limit the outer step answers to
+  double inner_critical_s = 0.0;       // the limit the inner step answers to
+  double margin = 0.0;                 // dt / critical
+  double inner_margin = 0.0;           // inner_dt / inner_critical
   bool fixed = false;
-  std::string limited_by;        // "contacts (normal)", "contacts (tangential)", "connect springs"
+  std::string limited_by;        // "contacts (normal)", "contacts (tangential)", "grain bonds"
   std::string inner_limited_by;  // "connect springs", "structure contacts (normal)", ...
 };
 

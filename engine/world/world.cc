@@ -9,7 +9,10 @@
 namespace sabodem {
 
 World::World(WorldSettings settings, ContactLawTable laws)
-    : settings_(std::move(settings)), laws_(std::move(laws)), grid_(settings_.broad_phase) {}
+    : settings_(std::move(settings)),
+      laws_(std::move(laws)),
+      grains_(settings_.grain_bonds),
+      grid_(settings_.broad_phase) {}
 
 void World::add_force_field(std::unique_ptr<BodyForceField> field) {
   fields_.push_back(std::move(field));
@@ -29,6 +32,9 @@ Status World::supply_boulders() {
       if (!id) return id.error();
       // the energy budget counts what a boulder brings in as energy put in
       const std::size_t i = bodies_.size() - 1;
+      // a grain's member is bonded to each member before it (they follow each other in the store)
+      for (std::int32_t k = 1; k <= d.grain_member; ++k)
+        grains_.add(bodies_, bodies_.id[i - static_cast<std::size_t>(k)], bodies_.id[i]);
       momentum_supplied_ += bodies_.mass[i] * bodies_.velocity[i];
       const double e = bodies_.kinetic_energy(i);
 
@@ -37,6 +43,16 @@ Status World::supply_boulders() {
     }
     // a new body has no candidate pairs yet: the size check in step() rebuilds the lists
   }
+  return {};
+}
+
+Status World::bond(std::uint32_t id_a, std::uint32_t id_b) {
+  const std::uint32_t ia = bodies_.index_of(id_a), ib = bodies_.index_of(id_b);
+  if (ia == UINT32_MAX || ib == UINT32_MAX || ia == ib)
+    return Error::invalid("bond", "needs two bodies of the scene");
+  if (bodies_.grain[ia] < 0 || bodies_.grain[ia] != bodies_.grain[ib])
+    return Error::invalid("bond", "bonds only the members of one grain");
+  grains_.add(bodies_, id_a, id_b);
   return {};
 }
 
@@ -55,10 +71,23 @@ Status World::prepare() {
   contact_loads_.plane.assign(planes_.size(), Vec3::Zero());
   // Boulders a source will add later must be covered by the step chosen now: choose it over a
   // copy of the store with each source's lightest boulder in it.
+  TimeStepSettings ts = settings_.time_step;
+  ts.grain_bond_critical_s = grains_.critical_step(bodies_);
+  for (const auto& src : sources_) {
+    const GrainShape g = src->grain();
+    if (g.members < 2) continue;
+    BodyStore one;
+    const BodyDesc d = src->lightest();
+    if (auto id = one.add(d); !id) return id.error();
+    const double r = d.radius, l = 2.0 * r * (g.aspect_ratio - 1.0);
+    ts.grain_bond_critical_s =
+        std::min(ts.grain_bond_critical_s,
+                 grains_.critical_step(one.mass[0], one.inertia_body[0].x(), r, l, g.members - 1));
+  }
   Result<TimeStepReport> rep = Error{ErrorCode::kInternal, "time step not chosen", ""};
   std::size_t expected_boulders = bodies_.size() - bodies_.boulder_begin();
   if (sources_.empty()) {
-    rep = choose_time_step(bodies_, planes_, springs_, laws_, settings_.time_step);
+    rep = choose_time_step(bodies_, planes_, springs_, laws_, ts);
   } else {
     BodyStore with_sources = bodies_;
     // twice: two of the lightest boulders can meet each other
@@ -69,7 +98,7 @@ Status World::prepare() {
         if (!id) return id.error();
       }
     }
-    rep = choose_time_step(with_sources, planes_, springs_, laws_, settings_.time_step);
+    rep = choose_time_step(with_sources, planes_, springs_, laws_, ts);
   }
   if (!rep) return rep.error();
   report_ = *rep;
@@ -104,11 +133,11 @@ Status World::rebuild_neighbours() {
   if (settings_.remove_outside) {
     for (std::size_t i = bodies_.size(); i-- > bodies_.boulder_begin();) {
       if (settings_.domain.contains(bodies_.position[i])) continue;
-      if (bodies_.position[i].x() > settings_.domain.hi.x()) {
-        ++removed_downstream_;
-      } else {
-        ++removed_other_;
-      }
+      // a grain counts once, with its first member
+      const bool counts = bodies_.grain[i] < 0 || bodies_.grain[i] == std::int32_t(bodies_.id[i]);
+      if (counts)
+        ++(bodies_.position[i].x() > settings_.domain.hi.x() ? removed_downstream_
+                                                             : removed_other_);
       momentum_removed_ += bodies_.mass[i] * bodies_.velocity[i];
       bodies_.remove_boulder(i);
     }
@@ -157,6 +186,7 @@ void World::save_state(ArchiveWriter& w) const {
   grid_.save_state(w);
   sub_cycler_.save_state(w);
   springs_.save_state(w);
+  grains_.save_state(w);
   for (const auto& f : fields_) f->save_state(w);
   for (const auto& s : sources_) s->save_state(w);
   w.tag("run");
@@ -199,6 +229,7 @@ Status World::load_state(ArchiveReader& r) {
   if (st) st = grid_.load_state(r);
   if (st) st = sub_cycler_.load_state(r);
   if (st) st = springs_.load_state(r);
+  if (st) st = grains_.load_state(r);
   for (auto& f : fields_)
     if (st) st = f->load_state(r);
   for (auto& s : sources_)
@@ -271,6 +302,12 @@ void World::body_forces(std::size_t begin, std::size_t end, std::size_t slot, do
   std::copy(bodies_.torque.begin() + static_cast<std::ptrdiff_t>(begin),
             bodies_.torque.begin() + static_cast<std::ptrdiff_t>(end),
             body_torque_.begin() + static_cast<std::ptrdiff_t>(begin));
+  // the grains' bonds are internal: added after the copy, so the budget counts no work of theirs
+  if (!grains_.empty())
+    for (std::size_t i = std::max(begin, bodies_.boulder_begin()); i < end; ++i) {
+      bodies_.force[i] += bond_force_[i];
+      bodies_.torque[i] += bond_torque_[i];
+    }
 }
 
 // One thread's part of a step. Forces: thread 0 first takes the inner set (the boulders near the
@@ -364,6 +401,11 @@ Status World::step() {
   body_force_.resize(n);
   body_torque_.resize(n);
   const auto t0 = std::chrono::steady_clock::now();
+  if (!grains_.empty()) {  // one pass, before the threads: every bond once, in a fixed order
+    bond_force_.assign(n, Vec3::Zero());
+    bond_torque_.assign(n, Vec3::Zero());
+    last_bond_stretch_ = grains_.apply(bodies_, dt, bond_force_, bond_torque_);
+  }
   for (auto& f : fields_) f->begin_step(bodies_, time_, dt, partition_.inner_slot() + 2);
   if (team_) {
     team_->run([&](int t) { thread_step(t, dt); });
@@ -440,6 +482,13 @@ Status World::check_stability(const IntegrationStats& is) const {
     std::ostringstream os;
     os << "body " << bodies_.id[is.non_finite_body] << " has a non-finite position or velocity";
     return fail("NaN", os.str());
+  }
+  if (last_bond_stretch_ > settings_.max_bond_stretch) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "a grain's bond is stretched by " << last_bond_stretch_ << " of its length (limit "
+       << settings_.max_bond_stretch << ")";
+    return fail("grain torn", os.str());
   }
   if (last_max_overlap_ > settings_.stability.max_overlap_fraction) {
     std::ostringstream os;

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "engine/bonds/connect_springs.h"
+#include "engine/bonds/grain_bonds.h"
 #include "engine/broad_phase/neighbour_grid.h"
 #include "engine/contact/contact_cache.h"
 #include "engine/contact/contact_law_table.h"
@@ -79,6 +80,11 @@ struct WorldSettings {
   // The load cell as a logger records it (load_cell_filter.h): a low-pass at this cutoff run
   // every step on the load-cell force of a hung dam; 0, or no load cell: none.
   double load_cell_filter_hz = 0.0;
+  // the bonds that hold multi-sphere grains together (a source's GrainShape)
+  GrainBondSettings grain_bonds;
+  // a grain stretched by more than this share of a bond's length stops the run: the bonds are
+  // stiff enough that only an unstable step tears a grain
+  double max_bond_stretch = 0.1;
 };
 
 struct RunOptions {
@@ -103,6 +109,11 @@ class World {
   const std::vector<Plane>& planes() const { return planes_; }
   ConnectSprings& springs() { return springs_; }
   const ConnectSprings& springs() const { return springs_; }
+  const GrainBonds& grain_bonds() const { return grains_; }
+  // Before prepare(): bonds boulders with ids a and b into one grain at their present distance
+  // (a source's grains are bonded as they come). Both must be members of one grain
+  // (BodyDesc::grain_member), which keeps them from touching each other.
+  Status bond(std::uint32_t id_a, std::uint32_t id_b);
   Structure& structure() { return structure_; }
   const Structure& structure() const { return structure_; }
   ContactLawTable& laws() { return laws_; }
@@ -181,6 +192,9 @@ class World {
   BodyStore bodies_;
   std::vector<Plane> planes_;
   ConnectSprings springs_;
+  GrainBonds grains_;
+  std::vector<Vec3> bond_force_, bond_torque_;  // scratch: this step's grain bond forces
+  double last_bond_stretch_ = 0.0;
   Structure structure_;
   std::vector<std::unique_ptr<BodyForceField>> fields_;
   std::vector<std::unique_ptr<BoulderSource>> sources_;

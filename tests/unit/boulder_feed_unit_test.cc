@@ -147,5 +147,93 @@ TEST(BoulderFeed, CaseValidationNamesTheSupplyFields) {
   EXPECT_EQ(validate_case(c).front().field, "boulders.count");
 }
 
+// Grains (GrainShape): each comes whole, its members one radius, their volumes the drawn
+// boulder's, every member overlapping every other (the layout's spacing) and none overlapping
+// another grain's; the store marks them one grain by the first member's id.
+TEST(BoulderFeed, GrainsComeWholeWithTheDrawnVolume) {
+  for (int members : {2, 3, 4}) {
+    BoulderFeedSettings s = inlet(12, 1.0);
+    s.box_hi.x() = 1.0;
+    s.grain = {members, 1.5};
+    BoulderFeed f(s, 3);
+    BodyStore b;
+    feed_at(f, b, 2.0);  // all due
+    ASSERT_EQ(b.size(), 12u * members) << members;
+    for (std::size_t g = 0; g < 12; ++g) {
+      const std::size_t first = g * members;
+      double volume = 0.0;
+      for (int k = 0; k < members; ++k) {
+        const std::size_t i = first + k;
+        EXPECT_EQ(b.grain[i], static_cast<std::int32_t>(b.id[first]));
+        EXPECT_DOUBLE_EQ(b.radius[i], b.radius[first]);
+        volume += 4.0 / 3.0 * kPi * std::pow(b.radius[i], 3);
+        for (int l = 0; l < k; ++l)  // every pair one radius apart: overlapping, bonded
+          EXPECT_NEAR((b.position[i] - b.position[first + l]).norm(), b.radius[i], 1e-12);
+        for (int a = 0; a < 3; ++a) {
+          EXPECT_GE(b.position[i][a], s.box_lo[a] + b.radius[i] - 1e-12);
+          EXPECT_LE(b.position[i][a], s.box_hi[a] - b.radius[i] + 1e-12);
+        }
+        for (std::size_t j = first + members; j < b.size(); ++j)
+          EXPECT_GE((b.position[i] - b.position[j]).norm(), b.radius[i] + b.radius[j]);
+      }
+      const double d = std::cbrt(6.0 * volume / kPi);  // the drawn diameter
+      EXPECT_GE(d, s.diameter_min_m - 1e-12);
+      EXPECT_LE(d, s.diameter_max_m + 1e-12);
+    }
+    // the step covers the lightest member
+    EXPECT_NEAR(f.lightest().radius, 0.5 * s.diameter_min_m * std::cbrt(1.0 / members), 1e-15);
+  }
+}
+
+// A fed case of dumbbells runs: the world bonds each grain as it comes, the grains' members never
+// get a contact with each other, and a grain leaving counts once.
+TEST(BoulderFeed, AFedCaseOfGrainsIsBondedAsItComes) {
+  CaseSettings c = small_fed_case();
+  c.boulders.grain = {2, 1.5};
+  auto scene = build_case(c);
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  World& w = *scene->world;
+  RunOptions o;
+  o.end_time_s = 0.3;
+  ASSERT_TRUE(w.run(o, nullptr).ok());
+  const BodyStore& b = w.bodies();
+  EXPECT_EQ(b.size() + 2 * (w.removed_downstream() + w.removed_other()), 60u);
+  EXPECT_EQ(w.grain_bonds().size(), b.size() / 2);
+  const ContactCache& cc = w.contacts();
+  std::size_t own = 0;
+  cc.for_each_list(PairKind::kBoulderBoulder, [&](const auto& l) {
+    for (std::size_t k = 0; k < l.size(); ++k)
+      if (b.grain[l.a[k]] >= 0 && b.grain[l.a[k]] == b.grain[l.b[k]]) ++own;
+  });
+  EXPECT_EQ(own, 0u);
+}
+
+TEST(BoulderFeed, CaseValidationNamesTheGrainFields) {
+  CaseSettings c = small_fed_case();
+  c.boulders.grain.members = 5;
+  auto errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "boulders.grain_members");
+  c = small_fed_case();
+  c.boulders.grain = {2, 2.5};
+  errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "boulders.grain_aspect_ratio");
+  EXPECT_NE(errors.front().message.find("(1, 2]"), std::string::npos);
+  c = small_fed_case();
+  c.boulders.grain = {3, 1.5};
+  c.boulders.grain_bonds.stiffness_n_per_m = -1.0;
+  errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "boulders.grain_bond_stiffness_n_per_m");
+  c = small_fed_case();
+  c.boulders.grain = {2, 1.5};
+  c.boulders.supply_duration_s = 0.0;  // a pile: spheres only
+  errors = validate_case(c);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.front().field, "boulders.grain_members");
+  EXPECT_NE(errors.front().message.find("supply_duration_s"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sabodem::testing

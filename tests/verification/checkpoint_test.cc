@@ -138,6 +138,39 @@ TEST(CheckpointTest, ResumedRunIsBitwiseTheUninterruptedOne_AtEveryMoment) {
   }
 }
 
+// The same with dumbbell grains: the bonds' stored shear and moment go into the checkpoint, and
+// the run resumed on two threads is bitwise the one-thread run that went on.
+TEST(CheckpointTest, AResumedRunOfGrainsIsBitwiseTheUninterruptedOne) {
+  CaseSettings c = small_case();
+  c.boulders.grain = {2, 1.5};
+  c.numerics.threads = 1;
+  auto ref_scene = build_case(c);
+  World& ref = prepared(ref_scene, 1);
+  const std::int64_t end = 30000, at = 21000;  // at: the grains are at the dam
+  std::string saved;
+  for (std::int64_t k = 1; k <= end; ++k) {
+    ASSERT_TRUE(ref.step().ok()) << "step " << k;
+    if (k == at) {
+      ArchiveWriter wr;
+      ref.save_state(wr);
+      saved = wr.take();
+    }
+  }
+  EXPECT_GT(ref.sample().structure_contacts, 0u) << "the grains reached the dam";
+  EXPECT_GT(ref.grain_bonds().size(), 20u);
+  CaseSettings cr = c;
+  cr.numerics.threads = 2;
+  auto scene = build_case(cr);
+  World& w = prepared(scene, 2);
+  ArchiveReader rd(saved);
+  const Status st = w.load_state(rd);
+  ASSERT_TRUE(st.ok()) << st.error().to_string();
+  for (std::int64_t k = at + 1; k <= end; ++k) ASSERT_TRUE(w.step().ok());
+  EXPECT_TRUE(same_state(ref.bodies(), w.bodies()));
+  EXPECT_EQ(load_bits(ref.sample()), load_bits(w.sample()));
+  EXPECT_EQ(ref.grain_bonds().elastic_energy(), w.grain_bonds().elastic_energy());
+}
+
 // A run that saves checkpoints is the run that does not: saving reads, never perturbs.
 TEST(CheckpointTest, SavingChangesNothing) {
   CaseSettings c = small_case();

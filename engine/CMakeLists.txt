@@ -2,6 +2,7 @@
 add_library(sabodem_engine
   core/result.cc
   core/random.cc
+  core/stability.cc
   core/state_archive.cc
   core/version.cc
   state/body_store.cc

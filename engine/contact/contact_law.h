@@ -23,9 +23,11 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <tuple>
 
 #include "engine/core/math.h"
+#include "engine/core/stability.h"
 
 namespace sabodem {
 
@@ -73,6 +75,29 @@ struct CriticalStep {
   double dt_s = 0.0;
   const char* mode = "";  // "normal", "tangential", ...
 };
+
+// The slip-and-turn mode of a stuck contact that also has a rolling spring. The slip of the
+// contact point x and the pair's relative turn theta form one system: the tangential spring k_s
+// on x + l theta, the rolling spring k_r on theta, over the pair's mass (1/inv_mass_sum) and
+// turning inertia (the rest of rotation_sum, and i_eff for the rolling spring). Its top mode is
+// stiffer than the tangential mode alone: 26 % in frequency for a sphere on a wall at the
+// rolling_stiffness_factor 1 (Stability.TheRollingSpringJoins...). The dashpots (c_s on the slip,
+// c_r on the turn) are not proportional to the springs, so the limit is the exact two-mode one
+// (core/stability.h). Exact for a sphere on a wall; for two bodies the pair's sums stand for the
+// two turns.
+inline double slip_and_roll_critical_step(double k_s, double c_s, double k_r, double c_r,
+                                          const PairInertia& m) {
+  const double a = k_s * m.inv_mass_sum;                     // K_s / m
+  const double c = k_s * (m.rotation_sum - m.inv_mass_sum);  // K_s l^2 / I
+  const double roll = m.i_eff > 0.0 ? k_r / m.i_eff : 0.0;
+  const double ac = std::sqrt(a * c);
+  Mat2 k, damping;
+  k << a, ac, ac, c + roll;
+  damping << a, ac, ac, c;
+  damping *= k_s > 0.0 ? c_s / k_s : 0.0;
+  if (m.i_eff > 0.0) damping(1, 1) += c_r / m.i_eff;
+  return central_difference_critical_step(k, damping);
+}
 
 class LinearSpringDashpot;  // engine/contact/linear_spring_dashpot.h
 class HertzMindlin;         // engine/contact/hertz_mindlin.h

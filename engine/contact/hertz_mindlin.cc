@@ -141,10 +141,19 @@ CriticalStep HertzMindlin::critical_step(const Params& p, const PairInertia& m) 
   // the tangential dashpot is sized on the pair's mass, the mode's mass is 1/rotation_sum: its
   // damping ratio is zeta sqrt(m_eff rotation_sum) (the linear law's critical_step says why)
   const double wt = std::sqrt(8.0 * p.effective_shear_modulus * a * m.rotation_sum);
-  const double dtt = central_difference_critical_step(wt, zeta * std::sqrt(me * m.rotation_sum));
+  double dtt = central_difference_critical_step(wt, zeta * std::sqrt(me * m.rotation_sum));
+  const char* mode = "Mindlin tangential";
+  const double st = 8.0 * p.effective_shear_modulus * a;
+  const double kr = p.rolling_stiffness_factor * st * m.r_eff * m.r_eff;
+  if (p.rolling_friction > 0.0 && kr > 0.0) {  // the rolling spring stiffens the same turn
+    const double cs = 2.0 * zeta * std::sqrt(st * me);
+    const double cr = 2.0 * p.rolling_damping_ratio * std::sqrt(m.i_eff * kr);
+    dtt = slip_and_roll_critical_step(st, cs, kr, cr, m);
+    mode = "Mindlin tangential + rolling";
+  }
   if (dtt < out.dt_s) {
     out.dt_s = dtt;
-    out.mode = "Mindlin tangential";
+    out.mode = mode;
   }
   return out;
 }

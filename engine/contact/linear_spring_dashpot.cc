@@ -22,10 +22,20 @@ CriticalStep LinearSpringDashpot::critical_step(const Params& p, const PairInert
     const double ht = m.inv_mass_sum > 0.0
                           ? p.tangential_damping_ratio * std::sqrt(m.rotation_sum / m.inv_mass_sum)
                           : p.tangential_damping_ratio;
-    const double dtt = central_difference_critical_step(wt, ht);
+    double dtt = central_difference_critical_step(wt, ht);
+    const char* mode = "tangential";
+    const double kr = rolling_stiffness(p, m.r_eff);
+    if (p.rolling_friction > 0.0 && kr > 0.0 && m.inv_mass_sum > 0.0) {
+      // the rolling spring stiffens the same turn (contact_law.h)
+      const double cs =
+          2.0 * p.tangential_damping_ratio * std::sqrt(p.tangential_stiffness / m.inv_mass_sum);
+      const double cr = 2.0 * p.rolling_damping_ratio * std::sqrt(m.i_eff * kr);
+      dtt = slip_and_roll_critical_step(p.tangential_stiffness, cs, kr, cr, m);
+      mode = "tangential + rolling";
+    }
     if (dtt < out.dt_s) {
       out.dt_s = dtt;
-      out.mode = "tangential";
+      out.mode = mode;
     }
   }
   return out;

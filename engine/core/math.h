@@ -10,6 +10,7 @@ namespace sabodem {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
+using Mat2 = Eigen::Matrix2d;
 using Quat = Eigen::Quaterniond;
 
 constexpr double kPi = 3.14159265358979323846;

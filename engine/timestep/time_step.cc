@@ -18,6 +18,7 @@ struct Lightest {
   double inv_mass = 0.0;   // largest 1/m
   double rot = 0.0;        // largest 1/m + l^2/I (tangential mode)
   double r_max = 0.0;      // largest radius (a Hertz contact is the stiffer, the larger R)
+  double inv_i = 0.0;      // largest 1/I (a rolling spring's turn)
   std::size_t mobile = 0;  // number of mobile bodies
 };
 
@@ -84,6 +85,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
     l.inv_mass = std::max(l.inv_mass, b.inv_mass[i]);
     l.rot = std::max(l.rot, b.inv_mass[i] + turn);
     l.r_max = std::max(l.r_max, r);
+    l.inv_i = std::max(l.inv_i, ii.maxCoeff());
   }
   for (const Plane& p : planes) {
     if (p.material >= nm) return Error::invalid("material", "plane material has no contact law");
@@ -104,6 +106,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = a.inv_mass + boulder[mb].inv_mass;
         m.rotation_sum = a.rot + boulder[mb].rot;
+        m.i_eff = 1.0 / (a.inv_i + boulder[mb].inv_i);
         m.r_eff = a.r_max * boulder[mb].r_max / (a.r_max + boulder[mb].r_max);
         slow.consider(law_critical_step(law, m), "contacts");
       }
@@ -111,6 +114,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = a.inv_mass;
         m.rotation_sum = a.rot;
+        m.i_eff = 1.0 / a.inv_i;
         m.r_eff = a.r_max;
         slow.consider(law_critical_step(law, m), "contacts");
       }
@@ -118,6 +122,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = a.inv_mass + element[mb].inv_mass;
         m.rotation_sum = a.rot + element[mb].rot;
+        m.i_eff = 1.0 / (a.inv_i + element[mb].inv_i);
         m.r_eff = a.r_max * element[mb].r_max / (a.r_max + element[mb].r_max);
         fast.consider(law_critical_step(law, m), "structure contacts");
       }
@@ -131,6 +136,7 @@ Result<TimeStepReport> choose_time_step(const BodyStore& b, const std::vector<Pl
         PairInertia m;
         m.inv_mass_sum = boulder[ma].inv_mass;
         m.rotation_sum = boulder[ma].rot;
+        m.i_eff = 1.0 / boulder[ma].inv_i;
         m.r_eff = boulder[ma].r_max;
         slow.consider(law_critical_step(laws.model(ma, ma), m), "contacts");
       }

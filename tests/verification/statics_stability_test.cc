@@ -182,5 +182,75 @@ TEST(Stability, TheTangentialModesLimitCountsTheDampingOnItsOwnMass) {
   }
 }
 
+// The same sphere stuck on the plane with a rolling spring (EPSD, k_r = f K_s r^2) as well: its
+// slip x and turn theta form one system, K = [[K_s, K_s r], [K_s r, K_s r^2 + k_r]] over
+// M = diag(m, I), whose top mode is stiffer than the tangential mode alone. Unstable: the spin
+// after a small kick grows a thousandfold within 4000 steps (long before the friction caps it,
+// which would bound it again).
+bool rolling_blows_up(double dt, double ks, double factor, double ht) {
+  const double r = 0.0175, kn = 1e6, kick = 1e-6;
+  ContactParams law = frictionless(kn, 0.0);
+  law.tangential_stiffness = ks;
+  law.tangential_damping_ratio = ht;
+  law.friction = 100.0;
+  law.rolling_friction = 100.0;
+  law.rolling_stiffness_factor = factor;
+  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
+  s.time_step.allow_above_critical = true;
+  s.stability.energy_budget_factor = 1e300;
+  World w(s, ContactLawTable(1, law));
+  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  const std::uint32_t id =
+      add_sphere(w, Vec3(0, 0, r - m * 9.81 / kn), r, Vec3::Zero(), 2600.0, Vec3(0, kick, 0));
+  if (!w.prepare().ok()) return true;
+  for (int i = 0; i < 4000; ++i) {
+    if (!w.step().ok()) return true;
+    if (std::abs(w.bodies().angular_velocity[id].y()) > 1e3 * kick) return true;
+  }
+  return false;
+}
+
+TEST(Stability, TheRollingSpringJoinsTheTangentialModesLimit) {
+  const double r = 0.0175, ks = 3.5e5;
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r, inertia = 0.4 * m * r * r;
+  for (double factor : {1.0, 4.0}) {
+    for (double ht : {0.0, 0.8}) {
+      // the top mode of the two-degree system, undamped
+      const double a = ks / m, c = ks * r * r / inertia, d = c + factor * ks * r * r / inertia;
+      const double w2 = 0.5 * (a + d) + std::sqrt(0.25 * (a - d) * (a - d) + a * c);
+      const double guess = central_difference_limit(std::sqrt(w2), 0.0);
+      double lo = 0.05 * guess, hi = 3.0 * guess;
+      ASSERT_FALSE(rolling_blows_up(lo, ks, factor, ht));
+      ASSERT_TRUE(rolling_blows_up(hi, ks, factor, ht));
+      for (int it = 0; it < 16; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (rolling_blows_up(mid, ks, factor, ht) ? hi : lo) = mid;
+      }
+      const double measured = 0.5 * (lo + hi);
+      ContactParams law = frictionless(1e6, 0.0);
+      law.tangential_stiffness = ks;
+      law.tangential_damping_ratio = ht;
+      law.friction = 100.0;
+      law.rolling_friction = 100.0;
+      law.rolling_stiffness_factor = factor;
+      World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
+      w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+      add_sphere(w, Vec3(0, 0, r), r);
+      ASSERT_TRUE(w.prepare().ok());
+      const double engine = w.dt() / w.settings().time_step.contact_fraction;
+      std::printf(
+          "f=%.0f h_t=%.1f: measured limit %.4e s, undamped two-mode %.4e s; the "
+          "engine's %.4e s (%s)\n",
+          factor, ht, measured, guess, engine, w.time_step().limited_by.c_str());
+      EXPECT_LE(engine, 1.02 * measured);  // the engine's limit is not above the real one
+      EXPECT_GE(engine, 0.98 * measured);  // nor below it: it is the exact two-mode limit
+      if (ht == 0.0) {
+        EXPECT_NEAR(measured, guess, 0.02 * guess);  // the closed form, undamped
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sabodem::testing

@@ -131,38 +131,12 @@ double GrainBonds::critical_step(const BodyStore& bodies) const {
 
 void GrainBonds::save_state(ArchiveWriter& w) const {
   w.tag("grain bonds");
-  w.put<std::uint64_t>(bonds_.size());
-  for (const Bond& bd : bonds_) {
-    w.put(bd.a);
-    w.put(bd.b);
-    w.put(bd.rest_length);
-    w.put(bd.radius);
-    w.put(bd.shear);
-    w.put(bd.moment);
-    w.put(bd.stretch_energy);
-  }
+  w.put(bonds_);  // ids, lengths and the springs' stored force and moment, bytewise
 }
 
 Status GrainBonds::load_state(ArchiveReader& r) {
   if (Status s = r.expect("grain bonds"); !s) return s;
-  std::uint64_t n = 0;
-  if (Status s = r.get(n, "the number of grain bonds"); !s) return s;
-  if (n > (1ull << 26))
-    return Error{ErrorCode::kInvalidArgument, "checkpoint: too many grain bonds", "checkpoint"};
-  std::vector<Bond> bonds(static_cast<std::size_t>(n));
-  Status st;
-  for (Bond& bd : bonds) {
-    if (st) st = r.get(bd.a, "a grain bond's body");
-    if (st) st = r.get(bd.b, "a grain bond's body");
-    if (st) st = r.get(bd.rest_length, "a grain bond's length");
-    if (st) st = r.get(bd.radius, "a grain bond's radius");
-    if (st) st = r.get(bd.shear, "a grain bond's shear force");
-    if (st) st = r.get(bd.moment, "a grain bond's moment");
-    if (st) st = r.get(bd.stretch_energy, "a grain bond's energy");
-  }
-  if (!st) return st;
-  bonds_ = std::move(bonds);
-  return {};
+  return r.get(bonds_, "the grain bonds");
 }
 
 }  // namespace sabodem

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <string>
 
 #include "engine/core/random.h"
 #include "tests/support/closed_forms.h"
@@ -120,25 +122,58 @@ TEST(Stability, MeasuredCriticalStepMatchesCentralDifferenceLimit) {
   }
 }
 
+// A law that keeps a sphere stuck on the plane: friction, and with rolling_factor > 0 rolling
+// friction, never cap the springs.
+ContactParams stuck_law(double kn, double ks, double ht, double rolling_factor = 0.0) {
+  ContactParams law = frictionless(kn, 0.0);
+  law.tangential_stiffness = ks;
+  law.tangential_damping_ratio = ht;
+  law.friction = 100.0;
+  if (rolling_factor > 0.0) {
+    law.rolling_friction = 100.0;
+    law.rolling_stiffness_factor = rolling_factor;
+  }
+  return law;
+}
+
+// The engine's own limit for a 35 mm sphere on a plane under `law` (what the automatic step is a
+// fraction of), and which mode sets it.
+double engine_limit(const ContactParams& law, std::string& by) {
+  World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
+  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  add_sphere(w, Vec3(0, 0, 0.0175), 0.0175);
+  EXPECT_TRUE(w.prepare().ok());
+  by = w.time_step().limited_by;
+  return w.dt() / w.settings().time_step.contact_fraction;
+}
+
+// A 35 mm sphere resting on a plane at its static overlap under `law`, kicked with v and spin,
+// stepped at dt even above the limit (only the growth under study may stop it); null if the
+// world does not prepare.
+std::unique_ptr<World> resting_sphere(double dt, const ContactParams& law, const Vec3& v,
+                                      const Vec3& spin, std::uint32_t& id) {
+  const double r = 0.0175;
+  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
+  s.time_step.allow_above_critical = true;
+  s.stability.energy_budget_factor = 1e300;
+  auto w = std::make_unique<World>(s, ContactLawTable(1, law));
+  w->planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
+  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
+  id = add_sphere(*w, Vec3(0, 0, r - m * 9.81 / law.normal_stiffness), r, v, 2600.0, spin);
+  if (!w->prepare().ok()) return nullptr;
+  return w;
+}
+
 // The tangential mode of a sphere stuck on a plane: the contact point's slip xi obeys
 // m_t xi'' + c_t xi' + K_s xi = 0 with 1/m_t = 1/m + r^2/I (the sphere rolls as it slips), so
 // w_t^2 = K_s (1/m + r^2/I), and the dashpot c_t = 2 h_t sqrt(m K_s) (the law's definition of
 // its tangential damping ratio h_t, on the pair's mass) damps that mode with the ratio
 // h_t sqrt(m / m_t) = h_t sqrt(3.5), not h_t.
 double tangential_growth(double dt, double kn, double ks, double ht) {
-  const double r = 0.0175;
-  ContactParams law = frictionless(kn, 0.0);
-  law.tangential_stiffness = ks;
-  law.tangential_damping_ratio = ht;
-  law.friction = 100.0;  // stuck: the spring is never capped
-  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
-  s.time_step.allow_above_critical = true;
-  s.stability.energy_budget_factor = 1e300;
-  World w(s, ContactLawTable(1, law));
-  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
-  const std::uint32_t id = add_sphere(w, Vec3(0, 0, r - m * 9.81 / kn), r, Vec3(1e-9, 0, 0));
-  if (!w.prepare().ok()) return HUGE_VAL;
+  std::uint32_t id = 0;
+  const auto world = resting_sphere(dt, stuck_law(kn, ks, ht), Vec3(1e-9, 0, 0), Vec3::Zero(), id);
+  if (!world) return HUGE_VAL;
+  World& w = *world;
   double early = 0.0, late = 0.0;
   const int steps = 3000;
   for (int i = 0; i < steps; ++i) {
@@ -162,21 +197,12 @@ TEST(Stability, TheTangentialModesLimitCountsTheDampingOnItsOwnMass) {
       (tangential_growth(mid, kn, ks, ht) < 1.5 ? lo : hi) = mid;
     }
     const double measured = 0.5 * (lo + hi);
-    // the engine's own limit for the pair (what the automatic step is a fraction of)
-    ContactParams law = frictionless(kn, 0.0);
-    law.tangential_stiffness = ks;
-    law.tangential_damping_ratio = ht;
-    law.friction = 100.0;
-    World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
-    w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-    add_sphere(w, Vec3(0, 0, r), r);
-    ASSERT_TRUE(w.prepare().ok());
-    const double engine = w.dt() / w.settings().time_step.contact_fraction;
+    std::string by;
+    const double engine = engine_limit(stuck_law(kn, ks, ht), by);
     std::printf(
         "h_t=%.1f: measured tangential limit %.4e s, 2/w_t (sqrt(1+h^2)-h) with "
         "h = h_t sqrt(3.5): %.4e s (%.2f %%); the engine's limit %.4e s (%s)\n",
-        ht, measured, theory, 100.0 * (measured / theory - 1.0), engine,
-        w.time_step().limited_by.c_str());
+        ht, measured, theory, 100.0 * (measured / theory - 1.0), engine, by.c_str());
     EXPECT_NEAR(measured, theory, 0.10 * theory);
     EXPECT_LE(engine, 1.02 * measured);  // the engine's limit is not above the real one
   }
@@ -188,22 +214,12 @@ TEST(Stability, TheTangentialModesLimitCountsTheDampingOnItsOwnMass) {
 // after a small kick grows a thousandfold within 4000 steps (long before the friction caps it,
 // which would bound it again).
 bool rolling_blows_up(double dt, double ks, double factor, double ht) {
-  const double r = 0.0175, kn = 1e6, kick = 1e-6;
-  ContactParams law = frictionless(kn, 0.0);
-  law.tangential_stiffness = ks;
-  law.tangential_damping_ratio = ht;
-  law.friction = 100.0;
-  law.rolling_friction = 100.0;
-  law.rolling_stiffness_factor = factor;
-  WorldSettings s = settings(Vec3(0, 0, -9.81), dt);
-  s.time_step.allow_above_critical = true;
-  s.stability.energy_budget_factor = 1e300;
-  World w(s, ContactLawTable(1, law));
-  w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-  const double m = 2600.0 * 4.0 / 3.0 * kPi * r * r * r;
-  const std::uint32_t id =
-      add_sphere(w, Vec3(0, 0, r - m * 9.81 / kn), r, Vec3::Zero(), 2600.0, Vec3(0, kick, 0));
-  if (!w.prepare().ok()) return true;
+  const double kick = 1e-6;
+  std::uint32_t id = 0;
+  const auto world =
+      resting_sphere(dt, stuck_law(1e6, ks, ht, factor), Vec3::Zero(), Vec3(0, kick, 0), id);
+  if (!world) return true;
+  World& w = *world;
   for (int i = 0; i < 4000; ++i) {
     if (!w.step().ok()) return true;
     if (std::abs(w.bodies().angular_velocity[id].y()) > 1e3 * kick) return true;
@@ -228,21 +244,12 @@ TEST(Stability, TheRollingSpringJoinsTheTangentialModesLimit) {
         (rolling_blows_up(mid, ks, factor, ht) ? hi : lo) = mid;
       }
       const double measured = 0.5 * (lo + hi);
-      ContactParams law = frictionless(1e6, 0.0);
-      law.tangential_stiffness = ks;
-      law.tangential_damping_ratio = ht;
-      law.friction = 100.0;
-      law.rolling_friction = 100.0;
-      law.rolling_stiffness_factor = factor;
-      World w(settings(Vec3(0, 0, -9.81), 0.0), ContactLawTable(1, law));
-      w.planes().push_back(Plane::half_space(Vec3::Zero(), Vec3::UnitZ()));
-      add_sphere(w, Vec3(0, 0, r), r);
-      ASSERT_TRUE(w.prepare().ok());
-      const double engine = w.dt() / w.settings().time_step.contact_fraction;
+      std::string by;
+      const double engine = engine_limit(stuck_law(1e6, ks, ht, factor), by);
       std::printf(
           "f=%.0f h_t=%.1f: measured limit %.4e s, undamped two-mode %.4e s; the "
           "engine's %.4e s (%s)\n",
-          factor, ht, measured, guess, engine, w.time_step().limited_by.c_str());
+          factor, ht, measured, guess, engine, by.c_str());
       EXPECT_LE(engine, 1.02 * measured);  // the engine's limit is not above the real one
       EXPECT_GE(engine, 0.98 * measured);  // nor below it: it is the exact two-mode limit
       if (ht == 0.0) {

@@ -178,7 +178,9 @@ TEST_F(Slurm, EveryMemberIsAnArrayTaskStreamsLiveAndTheResultsAreTheLocalOnesBit
   auto stub = Simulation::NewStub(fresh_channel(local.address()));
   v1::Sweep ls;
   ASSERT_TRUE(stub->SubmitSweep(ctx().get(), req, &ls).ok());
-  for (int k = 0; k < 600; ++k) {
+  // wait_sweep's 300 s: a deadline for a hang, not a speed check (60 s ran out on a loaded
+  // machine, 2026-12-24)
+  for (int k = 0; k < 3000; ++k) {
     v1::GetSweepRequest g;
     g.set_id(ls.id());
     ASSERT_TRUE(stub->GetSweep(ctx().get(), g, &ls).ok());

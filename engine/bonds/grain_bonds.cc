@@ -9,16 +9,6 @@
 namespace sabodem {
 namespace {
 
-// Turns a stored vector into the plane normal to n, keeping its length (the bond frame turned
-// since the last step; the tangential contact spring's history is carried over the same way).
-Vec3 into_plane(const Vec3& v, const Vec3& n) {
-  const double len = v.norm();
-  if (len == 0.0) return v;
-  const Vec3 p = v - v.dot(n) * n;
-  const double plen = p.norm();
-  return plen > 0.0 ? Vec3(p * (len / plen)) : Vec3(Vec3::Zero());
-}
-
 double pair_value(double a, double b) {
   return a * b / (a + b);
 }
@@ -67,7 +57,7 @@ double GrainBonds::apply(const BodyStore& bodies, double dt, std::vector<Vec3>& 
     // the stored force and moment turn with the grain (the members' mean spin), and the shear
     // stays in the bond's tangent plane
     const Vec3 spin = 0.5 * (bodies.angular_velocity[ia] + bodies.angular_velocity[ib]);
-    bd.shear = into_plane(bd.shear + dt * spin.cross(bd.shear), n) + k * dt * vt;
+    bd.shear = rotate_into_tangent_plane(bd.shear + dt * spin.cross(bd.shear), n) + k * dt * vt;
     bd.moment += dt * spin.cross(bd.moment) + kr * dt * w_rel;
     const Vec3 f_shear = bd.shear + c_lin * vt;
     const Vec3 f_a = (k * stretch + c_lin * vn) * n + f_shear;

@@ -50,17 +50,6 @@ struct ContactResponse {
   bool sliding = false;
 };
 
-// A tangential (or rolling) spring's history turned into the current tangent plane with its
-// length kept: the elastic energy is not changed by a rigid rotation of the pair. Every law's.
-inline Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
-  const double len2 = history.squaredNorm();
-  if (len2 == 0.0) return history;
-  Vec3 t = history - n * n.dot(history);
-  const double t2 = t.squaredNorm();
-  if (t2 > 0.0) t *= std::sqrt(len2 / t2);
-  return t;
-}
-
 // What a pair's dynamics depend on besides the law: masses, inertias and radii.
 struct PairInertia {
   double m_eff = 0.0;         // 1/(1/m_a + 1/m_b), m_a against a wall or fixed body

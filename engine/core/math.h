@@ -62,4 +62,16 @@ inline Vec3 any_orthogonal(const Vec3& n) {
   return n.cross(a).normalized();
 }
 
+// A tangential (or rolling) spring's history turned into the current tangent plane with its
+// length kept: the elastic energy is not changed by a rigid rotation of the pair. Every
+// contact law's, and the grain bonds' stored shear.
+inline Vec3 rotate_into_tangent_plane(const Vec3& history, const Vec3& n) {
+  const double len2 = history.squaredNorm();
+  if (len2 == 0.0) return history;
+  Vec3 t = history - n * n.dot(history);
+  const double t2 = t.squaredNorm();
+  if (t2 > 0.0) t *= std::sqrt(len2 / t2);
+  return t;
+}
+
 }  // namespace sabodem

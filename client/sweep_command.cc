@@ -17,6 +17,7 @@
 #include "client/load_plot.h"
 #include "client/sweep_results.h"
 #include "client/sweep_view.h"
+#include "server/sweep_points.h"
 
 namespace sabodem::cli {
 namespace {
@@ -27,17 +28,6 @@ bool number_text(const std::string& t, double* v) {
   char* end = nullptr;
   *v = std::strtod(t.c_str(), &end);
   return !t.empty() && end == t.c_str() + t.size() && std::isfinite(*v);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t at = s.find(sep, start);
-    out.push_back(s.substr(start, at - start));
-    if (at == std::string::npos) return out;
-    start = at + 1;
-  }
 }
 
 // Prints the expanded points of a validate-only answer.
@@ -215,7 +205,7 @@ std::string parse_vary(const std::string& arg, v1::Variation* out) {
   out->Clear();
   out->set_field(arg.substr(0, eq));
   const std::string spec = arg.substr(eq + 1);
-  const std::vector<std::string> colon = split(spec, ':');
+  const std::vector<std::string> colon = server::split_text(spec, ':');
   if (colon.size() == 3) {
     double v[3];
     for (int i = 0; i < 3; ++i)
@@ -237,7 +227,7 @@ std::string parse_vary(const std::string& arg, v1::Variation* out) {
     out->mutable_range()->set_step(1.0);
     return "";
   }
-  for (const std::string& v : split(spec, ',')) {
+  for (const std::string& v : server::split_text(spec, ',')) {
     if (v.empty()) return "--vary " + arg + ": an empty value in the list";
     out->add_values(v);
   }

@@ -317,10 +317,10 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
     std::vector<bool> finished(static_cast<std::size_t>(members));
     int done_members = 0, over = 0;
     for (int k = 0; k < members; ++k) {
-      MemberState& f = states[static_cast<std::size_t>(k)];
       const auto kk = static_cast<std::size_t>(k);
+      MemberState& f = states[kk];
       changed |= update_member(f, k, dirs[kk], task_ids[kk], board, o_.poll_s);
-      finished[static_cast<std::size_t>(k)] = f.finished;
+      finished[kk] = f.finished;
       done_members += f.finished ? 1 : 0;
       over += f.finished || f.failed ? 1 : 0;
     }
@@ -371,8 +371,8 @@ MembersOutcome SlurmExecutor::run(const ExecutorJob& job) {
       // final word for every task (COMPLETED, not the RUNNING of a moment before), for up to
       // half a minute of polls
       bool slurm_final = true;
-      for (int k = 0; k < members; ++k) {
-        auto it = board.tasks.find(task_ids[static_cast<std::size_t>(k)]);
+      for (const std::string& task : task_ids) {
+        auto it = board.tasks.find(task);
         slurm_final =
             slurm_final && (it == board.tasks.end() || slurm_state_final(it->second.state));
       }

@@ -14,17 +14,6 @@ namespace {
 
 namespace pb = google::protobuf;
 
-std::vector<std::string> split(const std::string& path, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t dot = path.find(sep, start);
-    parts.push_back(path.substr(start, dot - start));
-    if (dot == std::string::npos) return parts;
-    start = dot + 1;
-  }
-}
-
 const pb::FieldDescriptor* field_named(const pb::Descriptor* d, const std::string& name) {
   if (const pb::FieldDescriptor* f = d->FindFieldByName(name)) return f;
   return d->FindFieldByCamelcaseName(name);  // the JSON name (lowerCamelCase)
@@ -66,10 +55,21 @@ std::string unquoted(const std::string& text) {
 
 }  // namespace
 
+std::vector<std::string> split_text(const std::string& text, char sep) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t at = text.find(sep, start);
+    parts.push_back(text.substr(start, at - start));
+    if (at == std::string::npos) return parts;
+    start = at + 1;
+  }
+}
+
 Status set_case_field(v1::Case& c, const std::string& path, const std::string& text) {
   if (path.empty()) return bad("field", "empty: name a case field such as dam.clear_gap_m");
   pb::Message* m = &c;
-  const std::vector<std::string> parts = split(path, '.');
+  const std::vector<std::string> parts = split_text(path, '.');
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const pb::Descriptor* d = m->GetDescriptor();
     const pb::FieldDescriptor* f = field_named(d, parts[i]);

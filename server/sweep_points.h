@@ -39,6 +39,10 @@ std::vector<ExpandedPoint> expand_sweep(
     const v1::Case& base, const google::protobuf::RepeatedPtrField<v1::Variation>& vary,
     v1::Combine combine, std::vector<Violation>* violations);
 
+// The parts of a text between separators, empty ones kept: "dam.gap_m" by '.', and the client's
+// "--vary" specs by ':' and ','.
+std::vector<std::string> split_text(const std::string& text, char sep);
+
 // "dam.clear_gap_m=0.05, seed=2"
 std::string labels_text(const std::vector<std::pair<std::string, std::string>>& labels);
 

@@ -447,6 +447,7 @@ CaseSettings to_settings(const v1::Case& c, std::vector<Violation>* violations) 
   TAKE(w, buoyancy_against_gravity, fl.buoyancy_against_gravity);
   TAKE(w, turbulence_along_flow, fl.turbulence_along_flow);
   TAKE(w, trapping_profile_at_dam_depth, fl.trapping_profile_at_dam_depth);
+  TAKE(w, water_over_deposit, fl.water_over_deposit);
 
   const v1::Contact& ct = c.contact();
   ContactSettings& cs = s.contact;
@@ -588,6 +589,7 @@ v1::Case to_proto(const CaseSettings& s) {
   w->set_buoyancy_against_gravity(fl.buoyancy_against_gravity);
   w->set_turbulence_along_flow(fl.turbulence_along_flow);
   w->set_trapping_profile_at_dam_depth(fl.trapping_profile_at_dam_depth);
+  w->set_water_over_deposit(fl.water_over_deposit);
 
   contact_to(s.contact.boulder_boulder, s.contact.boulder_boulder_law,
              c.mutable_contact()->mutable_boulder_boulder());

@@ -16,6 +16,9 @@ double grid_height(const FlowSettings& flow, double dam_height) {
   return std::max(1.5 * dam_height, 3.0 * flow.depth_m);
 }
 constexpr double kChiMax = 3.7;  // Di Felice's chi at high and low Re, its largest
+// water_over_deposit: a bin's resting boulders stand this dense in the deposit (random loose
+// packing), so a layer at this solid fraction is deposit through its whole thickness
+constexpr double kDepositPacking = 0.6;
 
 Status check(bool ok, const char* field, const char* rule, double got) {
   if (ok) return {};
@@ -54,6 +57,8 @@ Status FlowSettings::validate() const {
        "must be in [0, 1]", deposit_drag_factor},
       {!voidage_drag || deposit_drag_factor == 1.0, "flow.deposit_drag_factor",
        "must be 1 with flow.voidage_drag on (the voidage drag replaces it)", deposit_drag_factor},
+      {!water_over_deposit || voidage_drag, "flow.water_over_deposit",
+       "needs flow.voidage_drag on (the deposit's top comes from its grid)", 1.0},
       {water_viscosity_pa_s > 0.0 && water_viscosity_pa_s <= 100.0, "flow.water_viscosity_pa_s",
        "must be in (0, 100]", water_viscosity_pa_s},
 
@@ -139,6 +144,7 @@ WaterFlow::WaterFlow(FlowSettings settings, FlowGeometry geometry, std::uint64_t
     bin_momentum_.assign(n, 0.0);
     bin_ratio_.assign(n, 1.0);
     bin_factor_.assign(n, 1.0);
+    if (s_.water_over_deposit) deposit_top_.assign(static_cast<std::size_t>(bins_), 0.0);
   }
   // discharge U0 h0 = integral of U (1 - 0.2 d/h0) over the depth = 0.9 U h0
   surface_ = s_.mean_velocity_mps / 0.9;
@@ -195,12 +201,30 @@ double WaterFlow::surface_slope_at(double x) const {
 }
 
 double WaterFlow::velocity_at(double x, double d) const {
-  const double h = depth_at(x);
+  return velocity_in(depth_at(x), d);
+}
+
+double WaterFlow::velocity_in(double h, double d) const {
   d = std::clamp(d, 0.0, h);
   if (h <= s_.depth_m * (1.0 + 1e-12)) return surface_ * (1.0 - 0.2 * d / s_.depth_m);  // Eq. 11
   double u_bar, alpha, beta;
   profile_for(s_.trapping_profile_at_dam_depth ? state_.damming_depth_m : h, u_bar, alpha, beta);
   return d / h * (alpha - beta) * u_bar + beta * u_bar;  // Eq. 18
+}
+
+double WaterFlow::deposit_top_at(double x) const {
+  if (deposit_top_.empty()) return 0.0;
+  int i0;
+  double w1;
+  if (!bin_weights(x, i0, w1)) return 0.0;
+  double top = 0.0;
+  for (const auto& [bin, w] : {std::pair{i0, 1.0 - w1}, std::pair{i0 + 1, w1}})
+    if (bin >= 0 && bin < bins_) top += w * deposit_top_[static_cast<std::size_t>(bin)];
+  return top;
+}
+
+double WaterFlow::column_over(double h, double top) const {
+  return top > 0.0 ? std::max(h - top, s_.depth_m) : h;
 }
 
 void WaterFlow::update(const BodyStore& b, double t) {
@@ -295,11 +319,25 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   // falls as the bed does (the rising surface's push on the boulders is in the buoyancy).
   const double gradient = std::max(0.0, g_.down.x());
   const double cell = bin_length_ * layer_ * g_.channel_width_m;
+  // The deposit's top, for the water over it: the packed height of each bin's resting layers,
+  // before the velocities below use it (a layer of moving boulders is flow, not bed)
+  for (std::size_t bin = 0; bin < deposit_top_.size(); ++bin) {
+    double packed = 0.0;
+    for (int k = 0; k < layers_; ++k) {
+      const auto at = bin * static_cast<std::size_t>(layers_) + static_cast<std::size_t>(k);
+      if (bin_volume_[at] <= 0.0 || bin_momentum_[at] / bin_volume_[at] > s_.capture_speed_mps)
+        continue;
+      packed += layer_ * std::min(1.0, bin_volume_[at] / cell / kDepositPacking);
+    }
+    deposit_top_[bin] = packed;
+  }
   constexpr double kDensest = 0.7;  // above random close packing: a bin's overlap noise at most
   double densest = 0.0;
   for (int bin = 0; bin < bins_; ++bin) {
     const double xc = grid_x0_ + (bin + 0.5) * bin_length_;
-    const double h = depth_at(xc);
+    const double deposit = deposit_top_.empty() ? 0.0 : deposit_top_[static_cast<std::size_t>(bin)];
+    const double column = column_over(depth_at(xc), deposit);
+    const double surface = deposit + column;
     for (int k = 0; k < layers_; ++k) {
       const auto at = static_cast<std::size_t>(bin * layers_ + k);
       bin_ratio_[at] = 1.0;
@@ -309,7 +347,7 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
       const double phi = std::min(bin_volume_[at] / cell, kDensest), eps = 1.0 - phi;
       const double solid_u = bin_momentum_[at] / bin_volume_[at];
       const double diameter = 1.5 * bin_volume_[at] / bin_area_[at];  // 2r = (3/2) V / A
-      const double ud = velocity_at(xc, h - (k + 0.5) * layer_);
+      const double ud = velocity_in(column, surface - (k + 0.5) * layer_);
       // chi <= 3.7 and eps < 1, so the seepage slip is at least its value at chi = 3.7: a bin
       // open at that bound is open at any chi, and skips the fixed point (most bins do)
       const double area_per_volume = bin_area_[at] / cell;
@@ -426,7 +464,12 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
     if (!boulder && !s_.drag_on_structure) continue;
     const Vec3& x = b.position[i];
     if (x.x() > front) continue;  // the water has not arrived yet
-    const double h = depth_at(x.x());
+    // the water's surface, and the free column under it: the paper's local depth over the bed,
+    // or with water_over_deposit the column over the deposit's top (the column's bottom velocity
+    // goes on down into the deposit, where the voidage drag hinders it)
+    const double top = deposit_top_at(x.x());
+    const double column = column_over(depth_at(x.x()), top);
+    const double h = top + column;
     const double r = b.radius[i];
     double area = 0.0, volume = 0.0, centre_depth = 0.0;
     if (b.shape[i] == Shape::kSphere) {
@@ -454,7 +497,7 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
       volume = wet * kPi * r * r * 2.0 * hl;
       centre_depth = h - x.z();
     }
-    double ud = velocity_at(x.x(), centre_depth);
+    double ud = velocity_in(column, centre_depth);
     double hindered = 1.0;  // Di Felice's eps^(2-chi): 1 in open water
     if (boulder && s_.voidage_drag) {
       double ratio;
@@ -465,7 +508,7 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
     // one draw per boulder: a multi-sphere grain's members share their first member's (ids of
     // first members are ids of the store, so the table covers them)
     const std::uint32_t draw = b.grain[i] >= 0 ? static_cast<std::uint32_t>(b.grain[i]) : b.id[i];
-    if (boulder && s_.turbulence && h <= hc && draw < uz_factor_.size())
+    if (boulder && s_.turbulence && column <= hc && draw < uz_factor_.size())
       (s_.turbulence_along_flow ? u.x() : u.z()) += uz_factor_[draw] * ud;
     const Vec3 rel = u - b.velocity[i];
     // a captured boulder (the same test as Eq. 12's) is shielded by the deposit around it
@@ -512,6 +555,7 @@ void WaterFlow::save_state(ArchiveWriter& w) const {
   w.put(next_voidage_);
   w.put(bin_ratio_);
   w.put(bin_factor_);
+  if (s_.water_over_deposit) w.put(deposit_top_);  // a case without it keeps its archive's layout
 }
 
 Status WaterFlow::load_state(ArchiveReader& r) {
@@ -523,6 +567,12 @@ Status WaterFlow::load_state(ArchiveReader& r) {
   if (Status s = r.get(next_voidage_, "the voidage grid's next refresh"); !s) return s;
   if (Status s = r.get(bin_ratio_, "the voidage grid's velocity ratios"); !s) return s;
   if (Status s = r.get(bin_factor_, "the voidage grid's drag factors"); !s) return s;
+  if (s_.water_over_deposit) {
+    const std::size_t bins = deposit_top_.size();
+    if (Status s = r.get(deposit_top_, "the deposit's top"); !s) return s;
+    if (deposit_top_.size() != bins)
+      return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
+  }
   if (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size())
     return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
   return {};

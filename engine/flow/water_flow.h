@@ -71,6 +71,13 @@ struct FlowSettings {
   // whole of the water's driving gradient; drag on a boulder is Di Felice's.
   bool voidage_drag = false;
   double water_viscosity_pa_s = 1.0e-3;  // mu, for the particle Reynolds number of Di Felice's chi
+  // The water over the deposit (needs voidage_drag, whose grid gives the deposit's top): the
+  // resting boulders take their part of the flow section, as Eq. 12 says they do at the dam, so
+  // the discharge h0 U of Eq. 13 passes in the free column above the deposit's top. The column is
+  // the local depth less the deposit, at least h0 (the water over a deposit runs no faster than
+  // the approach); Eqs. 11-18 apply with the column's depth, and the surface rises where the
+  // deposit would crowd the column below h0 (docs/flow-model.md).
+  bool water_over_deposit = false;
 
   Status validate() const;
 };
@@ -156,8 +163,14 @@ class WaterFlow : public BodyForceField {
   double depth_at(double x) const;                      // local flow depth
   double surface_slope_at(double x) const;              // d(depth)/dx: the surface's rise
 
-  // Velocity along the bed at depth d below the local surface, at x.
+  // Velocity along the bed at depth d below the local surface, at x (no deposit under it).
   double velocity_at(double x, double depth_below_surface) const;
+  // The same in a free column of depth h (the local depth, or the column over a deposit).
+  double velocity_in(double h, double depth_below_surface) const;
+  // water_over_deposit: the deposit's top at x (0 without one), from the voidage grid's resting
+  // boulders; and the free column over it for the paper's local depth h, at least h0.
+  double deposit_top_at(double x) const;
+  double column_over(double h, double deposit_top) const;
   // Eq. 12-13 and 15-17 for a given h' (pure).
   double dam_depth_for(double area_ratio) const;
   void profile_for(double h, double& u_bar, double& alpha, double& beta) const;
@@ -197,6 +210,8 @@ class WaterFlow : public BodyForceField {
   double next_voidage_ = 0.0;
   std::vector<double> bin_volume_, bin_area_, bin_momentum_;
   std::vector<double> bin_ratio_, bin_factor_;
+  // water_over_deposit: per bin, the packed height of its resting boulders (the deposit's top)
+  std::vector<double> deposit_top_;
   // the diagnostics of FlowState, per slot of apply(), summed in slot order by end_step()
   struct alignas(64) Tally {  // one cache line each: threads fill neighbouring slots
     double approach = 0, trapping = 0, captured = 0, structure = 0;

@@ -264,6 +264,7 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   s.flow.buoyancy_against_gravity = true;
   s.flow.trapping_profile_at_dam_depth = true;
   s.flow.turbulence_along_flow = true;
+  s.flow.water_over_deposit = true;
   s.dam.beam_levels = {0.3, 0.6, 1.0};
   s.numerics.rotation = RotationMethod::kPostureMatrix;
   const v1::Case p = server::to_proto(s);
@@ -276,6 +277,7 @@ TEST(CaseMapping, NormalizedCaseRoundTrips) {
   EXPECT_TRUE(back.flow.buoyancy_against_gravity);
   EXPECT_TRUE(back.flow.trapping_profile_at_dam_depth);
   EXPECT_TRUE(back.flow.turbulence_along_flow);
+  EXPECT_TRUE(back.flow.water_over_deposit);
   EXPECT_EQ(back.dam.beam_levels, s.dam.beam_levels);
   EXPECT_EQ(back.numerics.rotation, RotationMethod::kPostureMatrix);
   EXPECT_EQ(server::case_to_json(server::to_proto(back)), server::case_to_json(p));

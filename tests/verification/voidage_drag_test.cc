@@ -238,5 +238,92 @@ TEST(VoidageDrag, ACaseTooGentleOrTooFineForTheGridIsRefused) {
   EXPECT_NE(errors.front().message.find("1e7"), std::string::npos);
 }
 
+// flow.water_over_deposit (docs/flow-model.md, "The water over the deposit"): the resting bed is
+// the flow's bed. The lattice at rest stands 0.16 m high at phi 0.335 a layer, so its packed top
+// is 0.16 x 0.335 / 0.6 = 0.089 m. In a flow 0.15 m deep a probe at rest at 0.2 m, just over the
+// lattice, feels Eq. 11's water below the raised surface (0.239 m), where the paper's flow
+// (surface 0.15 m over the bed) leaves it dry.
+TEST(VoidageDrag, TheWaterOverADepositRunsOnItsTop) {
+  FlowSettings s = open_flow(true);
+  s.depth_m = 0.15;
+  s.water_over_deposit = true;
+  Bed bed;
+  const double top = 0.16 * bed.phi / 0.6;
+  const double rp = 0.004, zp = 0.2;
+  add_sphere(bed.world, Vec3(1.5, 0.0, zp), rp);  // in an interior bin, above the lattice
+  BodyStore& b = bed.world.bodies();
+  const std::size_t probe = b.size() - 1;
+  WaterFlow f(s, open_channel(), 1);
+  drag_once(f, b);
+  EXPECT_NEAR(f.deposit_top_at(1.5), top, 1e-3 * top);  // the probe's own layer is not bed
+  EXPECT_NEAR(f.column_over(f.depth_at(1.5), top), 0.15, 1e-12);  // no dam: the approach depth
+  const double u = f.surface_velocity() * (1.0 - 0.2 * (top + 0.15 - zp) / 0.15);  // Eq. 11
+  const double drag = 0.5 * 1000.0 * 0.49 * kPi * rp * rp * u * u;  // eps about 1 round the probe
+  EXPECT_NEAR(b.force[probe].x(), drag, 0.02 * drag);
+
+  // without the option, or with the bed moving (a layer of moving boulders is flow, not bed),
+  // the surface stays 0.15 m over the bed and the probe is dry
+  for (const bool moving : {false, true}) {
+    FlowSettings paper = s;
+    paper.water_over_deposit = moving;
+    if (moving)
+      for (std::size_t i = b.boulder_begin(); i < probe; ++i) b.velocity[i] = Vec3(1.0, 0, 0);
+    WaterFlow g(paper, open_channel(), 1);
+    drag_once(g, b);
+    EXPECT_LT(g.deposit_top_at(1.5), 1e-5);  // the resting probe's own volume at most
+    EXPECT_EQ(b.force[probe].x(), 0.0) << (moving ? "a moving bed" : "the paper's flow");
+  }
+}
+
+// Over a deposit in the trapping domain the column carries the discharge Eq. 13 gives: its mean
+// velocity is h0 U / column with the column's own profile (Eqs. 15-18), at least h0 deep; and the
+// deposit's top survives a checkpoint of a case with the option (and only there is written).
+TEST(VoidageDrag, TheColumnOverADepositCarriesEq13sDischarge) {
+  FlowSettings s = open_flow(true);
+  s.depth_m = 0.1;
+  s.water_over_deposit = true;
+  const WaterFlow f(s, open_channel(), 1);
+  for (const double h : {0.15, 0.26, 0.31}) {
+    for (const double top : {0.0, 0.05, 0.12, 0.3}) {
+      const double column = f.column_over(h, top);
+      EXPECT_NEAR(column, std::max(h - top, 0.1), 1e-15);
+      double u_bar, alpha, beta;
+      f.profile_for(column, u_bar, alpha, beta);
+      EXPECT_NEAR(u_bar * column, 0.1 * f.surface_velocity(), 1e-12);  // Eq. 13 over the column
+      EXPECT_NEAR(f.velocity_in(column, 0.0), beta * u_bar, 1e-12);    // Eq. 18 at its surface
+    }
+  }
+  Bed bed;
+  BodyStore& b = bed.world.bodies();
+  WaterFlow a(s, open_channel(), 1);
+  drag_once(a, b);
+  ArchiveWriter w;
+  a.save_state(w);
+  for (Vec3& x : b.position) x.x() += 100.0;
+  WaterFlow back(s, open_channel(), 1);
+  ArchiveReader r(w.data());
+  ASSERT_TRUE(back.load_state(r));
+  back.begin_step(b, 0.0, 1e-6, 1);  // not due: the loaded top stands
+  EXPECT_EQ(back.deposit_top_at(1.5), a.deposit_top_at(1.5));
+  EXPECT_GT(back.deposit_top_at(1.5), 0.05);
+  FlowSettings without = s;
+  without.water_over_deposit = false;  // its archive is one vector shorter
+  WaterFlow other(without, open_channel(), 1);
+  ArchiveWriter w2;
+  other.save_state(w2);
+  EXPECT_LT(w2.data().size(), w.data().size());
+}
+
+TEST(VoidageDrag, TheWaterOverTheDepositNeedsTheVoidageGrid) {
+  FlowSettings s = open_flow(false);
+  s.water_over_deposit = true;
+  const Status st = s.validate();
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().field, "flow.water_over_deposit");
+  EXPECT_NE(st.error().message.find("voidage_drag"), std::string::npos);
+  s.voidage_drag = true;
+  EXPECT_TRUE(s.validate());
+}
+
 }  // namespace
 }  // namespace sabodem::testing

@@ -158,10 +158,14 @@ if(SABODEM_BUILD_SERVER)
   target_compile_definitions(flume_validation PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME validation.paper_flume_case COMMAND flume_validation
     --gtest_filter=Validation.PaperFlumeCaseEnsembleMatchesTheExperiment)
-  # the trends of issue 16: 15 deg against 11.4 deg, half the boulders; 3 seeds each, ~7 min
+  # the trends of issue 16: 15 deg against 11.4 deg (5 seeds); 1000, 500 and 250 boulders (10
+  # seeds each); ~20 min
   add_test(NAME validation.trends COMMAND flume_validation
-    --gtest_filter=Validation.SteeperFlumeLoadsMoreAndEarlierHalfTheSupplyLoadsLess)
-  set_tests_properties(validation.paper_flume_case validation.trends PROPERTIES
+    --gtest_filter=Validation.SteeperFlumeLoadsMoreAndEarlierTheLoadSaturatesWithTheSupply)
+  # the paper's contact without a calibration, grains of two spheres: 10 seeds, ~15 min
+  add_test(NAME validation.grains COMMAND flume_validation
+    --gtest_filter=Validation.GrainsWithoutACalibrationMatchTheExperiment)
+  set_tests_properties(validation.paper_flume_case validation.trends validation.grains PROPERTIES
     LABELS validation TIMEOUT 3600)
 endif()
 

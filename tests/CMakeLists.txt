@@ -162,7 +162,8 @@ if(SABODEM_BUILD_SERVER)
   # seeds each); ~20 min
   add_test(NAME validation.trends COMMAND flume_validation
     --gtest_filter=Validation.SteeperFlumeLoadsMoreAndEarlierTheLoadSaturatesWithTheSupply)
-  # the paper's contact without a calibration, grains of two spheres: 10 seeds, ~15 min
+  # the paper's contact without a calibration, grains of two spheres: 10 seeds, and 5 with half the
+  # supply; ~20 min
   add_test(NAME validation.grains COMMAND flume_validation
     --gtest_filter=Validation.GrainsWithoutACalibrationMatchTheExperiment)
   set_tests_properties(validation.paper_flume_case validation.trends validation.grains PROPERTIES

@@ -319,6 +319,9 @@ TEST(Validation, SteeperFlumeLoadsMoreAndEarlierTheLoadSaturatesWithTheSupply) {
 // spheres at aspect ratio 1.5, cases/flume-1-40-grains.json, against the same figures as the
 // shipped case: ten seeds (SABODEM_GRAIN_MEMBERS), since a five-seed mean of this case has a
 // standard error of 2.6 N. Ten seeds gave 39.7 +- 5.7 N (docs/validation.md, "Grain shape").
+// And issue 16's supply trend, which the shipped case does not show (its rolling friction stops
+// most boulders on the open bed): half the grains load the dam less, by more than two standard
+// errors of the difference, on five seeds (28.8 +- 4.5 N on seeds 1-4 against 39.7 N).
 TEST(Validation, GrainsWithoutACalibrationMatchTheExperiment) {
   const std::vector<MemberResult> rs =
       ensemble_of("flume-1-40-grains.json", 10, "SABODEM_GRAIN_MEMBERS", [](CaseSettings&) {});
@@ -346,6 +349,15 @@ TEST(Validation, GrainsWithoutACalibrationMatchTheExperiment) {
   EXPECT_NEAR(mean_of(plateau), 45.0, 0.15 * 45.0);
   EXPECT_NEAR(mean_of(later), mean_of(plateau), 0.1 * mean_of(plateau));
   EXPECT_NEAR(mean_of(plateau) / design, 45.0 / 34.0, 0.15 * 45.0 / 34.0);
+
+  const Trend all = trend_of("grains, 1000", rs);
+  const Trend half = trend_of("grains, half of them (500)",
+                              ensemble_of("flume-1-40-grains.json", 5, "SABODEM_GRAIN_MEMBERS",
+                                          [](CaseSettings& s) { s.boulders.count /= 2; }));
+  const double se = se_of_difference(half.plateau_sd, half.n, all.plateau_sd, all.n);
+  std::printf("grains, half the supply: plateau %+.1f N (SE %.1f)\n", half.plateau - all.plateau,
+              se);
+  EXPECT_GT(all.plateau - half.plateau, 2.0 * se);
 }
 
 }  // namespace

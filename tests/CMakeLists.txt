@@ -165,7 +165,7 @@ if(SABODEM_BUILD_SERVER)
   # the paper's contact without a calibration, grains of two spheres: 10 seeds, and 5 with half the
   # supply; ~20 min
   add_test(NAME validation.grains COMMAND flume_validation
-    --gtest_filter=Validation.GrainsWithoutACalibrationMatchTheExperiment)
+    --gtest_filter=Validation.GrainsWithoutACalibrationHoldAndFollowTheSupply)
   set_tests_properties(validation.paper_flume_case validation.trends validation.grains PROPERTIES
     LABELS validation TIMEOUT 3600)
 endif()

@@ -319,23 +319,21 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
   // falls as the bed does (the rising surface's push on the boulders is in the buoyancy).
   const double gradient = std::max(0.0, g_.down.x());
   const double cell = bin_length_ * layer_ * g_.channel_width_m;
-  // The deposit's top, for the water over it: the packed height of each bin's resting layers,
-  // before the velocities below use it (a layer of moving boulders is flow, not bed)
-  for (std::size_t bin = 0; bin < deposit_top_.size(); ++bin) {
-    double packed = 0.0;
-    for (int k = 0; k < layers_; ++k) {
-      const auto at = bin * static_cast<std::size_t>(layers_) + static_cast<std::size_t>(k);
-      if (bin_volume_[at] <= 0.0 || bin_momentum_[at] / bin_volume_[at] > s_.capture_speed_mps)
-        continue;
-      packed += layer_ * std::min(1.0, bin_volume_[at] / cell / kDepositPacking);
-    }
-    deposit_top_[bin] = packed;
-  }
   constexpr double kDensest = 0.7;  // above random close packing: a bin's overlap noise at most
   double densest = 0.0;
   for (int bin = 0; bin < bins_; ++bin) {
     const double xc = grid_x0_ + (bin + 0.5) * bin_length_;
-    const double deposit = deposit_top_.empty() ? 0.0 : deposit_top_[static_cast<std::size_t>(bin)];
+    // the deposit's top, for the water over it: the packed height of the bin's resting layers,
+    // before its velocities below use it (a layer of moving boulders is flow, not bed)
+    double deposit = 0.0;
+    if (!deposit_top_.empty()) {
+      for (int k = 0; k < layers_; ++k) {
+        const auto at = static_cast<std::size_t>(bin * layers_ + k);
+        if (bin_volume_[at] > 0.0 && bin_momentum_[at] / bin_volume_[at] <= s_.capture_speed_mps)
+          deposit += layer_ * std::min(1.0, bin_volume_[at] / cell / kDepositPacking);
+      }
+      deposit_top_[static_cast<std::size_t>(bin)] = deposit;
+    }
     const double column = column_over(depth_at(xc), deposit);
     const double surface = deposit + column;
     for (int k = 0; k < layers_; ++k) {
@@ -568,12 +566,10 @@ Status WaterFlow::load_state(ArchiveReader& r) {
   if (Status s = r.get(bin_ratio_, "the voidage grid's velocity ratios"); !s) return s;
   if (Status s = r.get(bin_factor_, "the voidage grid's drag factors"); !s) return s;
   if (s_.water_over_deposit) {
-    const std::size_t bins = deposit_top_.size();
     if (Status s = r.get(deposit_top_, "the deposit's top"); !s) return s;
-    if (deposit_top_.size() != bins)
-      return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
   }
-  if (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size())
+  if (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size() ||
+      (s_.water_over_deposit && deposit_top_.size() != static_cast<std::size_t>(bins_)))
     return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
   return {};
 }

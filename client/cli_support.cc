@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "client/exit_codes.h"
-#include "server/proto_json.h"
+#include "server/case/proto_json.h"
 
 namespace sabodem::cli {
 

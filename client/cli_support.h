@@ -20,7 +20,7 @@ int state_exit(v1::JobState s);  // the exit code a job's final state stands for
 // Prints "sabodem: msg" on stderr and returns code.
 int fail(int code, const std::string& msg);
 bool read_text(const std::string& path, std::string* out, std::string* err);
-// proto3 JSON with counts as numbers (server/proto_json.h)
+// proto3 JSON with counts as numbers (server/case/proto_json.h)
 std::string json_of(const google::protobuf::Message& m, bool pretty = true);
 std::string random_request_id();
 

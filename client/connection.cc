@@ -7,7 +7,7 @@
 #include <grpcpp/generic/generic_stub.h>
 
 #include "client/exit_codes.h"
-#include "server/server_runtime.h"
+#include "server/app/server_runtime.h"
 
 namespace sabodem::cli {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "client/force_unit.h"
-#include "server/proto_json.h"
+#include "server/case/proto_json.h"
 
 namespace sabodem::cli {
 namespace {

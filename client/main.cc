@@ -32,8 +32,8 @@
 #include "client/sweep_command.h"
 #include "client/view_script.h"
 #include "engine/core/version.h"
-#include "server/case_schema.h"
-#include "server/proto_json.h"
+#include "server/case/case_schema.h"
+#include "server/case/proto_json.h"
 
 namespace fs = std::filesystem;
 using namespace sabodem;

@@ -17,7 +17,7 @@
 #include "client/load_plot.h"
 #include "client/sweep_results.h"
 #include "client/sweep_view.h"
-#include "server/sweep_points.h"
+#include "server/sweeps/sweep_points.h"
 
 namespace sabodem::cli {
 namespace {

@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "client/force_unit.h"
-#include "server/proto_json.h"
+#include "server/case/proto_json.h"
 
 namespace sabodem::cli {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "server/record_log.h"
+#include "server/store/record_log.h"
 
 namespace sabodem::cli {
 

@@ -1,7 +1,7 @@
 // Everything a case specifies, as plain settings structs with defaults that reproduce the reference
 // paper's experiment. Field names follow the case file (proto/sabodem/v1/case.proto), so that an
 // error names the same path the user wrote ("flow.depth_m"). The engine knows nothing of the proto;
-// the server maps one onto the other (server/case_mapping.cc).
+// the server maps one onto the other (server/case/case_mapping.cc).
 #pragma once
 
 #include <cstdint>

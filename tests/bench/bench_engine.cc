@@ -26,8 +26,8 @@
 
 #if defined(SABODEM_BENCH_CASES)
 #include "engine/scene/case_builder.h"
-#include "server/case_mapping.h"
-#include "server/record_log.h"
+#include "server/case/case_mapping.h"
+#include "server/store/record_log.h"
 #endif
 
 using namespace sabodem;

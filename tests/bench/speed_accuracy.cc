@@ -28,8 +28,8 @@
 
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
-#include "server/case_mapping.h"
-#include "server/record_log.h"
+#include "server/case/case_mapping.h"
+#include "server/store/record_log.h"
 
 using namespace sabodem;
 using Clock = std::chrono::steady_clock;

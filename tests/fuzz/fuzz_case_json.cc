@@ -9,7 +9,7 @@
 
 #include "engine/scene/case_builder.h"
 #include "engine/scene/case_settings.h"
-#include "server/case_mapping.h"
+#include "server/case/case_mapping.h"
 
 namespace {
 

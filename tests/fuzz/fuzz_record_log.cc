@@ -1,7 +1,7 @@
 // libFuzzer target: the record log reader given any file. A log on disk may be torn by a crash,
 // damaged by the disk or not a log at all, and the server opens whatever it finds when it starts
-// (server/job_store.cc), so the reader must index it without a crash or a sanitizer report, and
-// read back exactly the records it counted.
+// (server/store/job_store.cc), so the reader must index it without a crash or a sanitizer report,
+// and read back exactly the records it counted.
 //
 // Only open / size / read / close are used, and nothing is assumed of how the reader handles a
 // damaged record (skip, stop, or an error from open): only what the header promises.
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "server/record_log.h"
+#include "server/store/record_log.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "server/record_log.h"
+#include "server/store/record_log.h"
 
 namespace {
 

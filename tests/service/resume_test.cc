@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/record_log.h"
+#include "server/store/record_log.h"
 #include "tests/support/service_fixture.h"
 
 namespace sabodem::testing {

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/job_checkpoint.h"
-#include "server/local_executor.h"
-#include "server/slurm_executor.h"
-#include "server/subprocess.h"
+#include "server/executors/local_executor.h"
+#include "server/executors/slurm_executor.h"
+#include "server/executors/subprocess.h"
+#include "server/store/job_checkpoint.h"
 
 namespace sabodem::server {
 namespace {

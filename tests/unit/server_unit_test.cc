@@ -20,14 +20,14 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/scene/case_builder.h"
-#include "server/case_mapping.h"
-#include "server/ensemble_summary.h"
-#include "server/field_ranges.h"
-#include "server/json_log_formatter.h"
-#include "server/metrics_endpoint.h"
-#include "server/proto_json.h"
-#include "server/record_log.h"
-#include "server/wall_time_model.h"
+#include "server/api/metrics_endpoint.h"
+#include "server/app/json_log_formatter.h"
+#include "server/case/case_mapping.h"
+#include "server/case/field_ranges.h"
+#include "server/case/proto_json.h"
+#include "server/jobs/ensemble_summary.h"
+#include "server/jobs/wall_time_model.h"
+#include "server/store/record_log.h"
 #include "tests/support/server_process.h"
 
 namespace sabodem::testing {

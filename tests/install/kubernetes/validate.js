@@ -26,7 +26,7 @@
 //             each index in the ConfigMap volume its args point into, resource names in
 //             requests/limits are resource names (a map: the [fields] check cannot see them).
 //   [project] with --source-dir (sabodem's tree): sabodem containers use only flags the server
-//             (server/server_main.cc) or the CLI (client/main.cc) declares; the server's --cores
+//             (server/app/server_main.cc) or the CLI (client/main.cc) declares; the server's --cores
 //             equals its cpu request and limit; paths it writes are on writable volumes; the
 //             --token-file is not a Secret volume file made group-readable by fsGroup (the
 //             server refuses a token file with any group/other bit); case files in ConfigMaps are
@@ -576,7 +576,7 @@ function checkSet(set) {
   }
 
   if (sourceDir) {
-    const serverFlags = declaredFlags(path.join(sourceDir, "server", "server_main.cc"));
+    const serverFlags = declaredFlags(path.join(sourceDir, "server", "app", "server_main.cc"));
     const cliFlags = declaredFlags(path.join(sourceDir, "client", "main.cc"));
     const shipped = fs.readdirSync(path.join(sourceDir, "cases")).filter((f) => f.endsWith(".json"))
       .map((f) => ({ f, c: JSON.stringify(canonical(stripJson(JSON.parse(fs.readFileSync(path.join(sourceDir, "cases", f), "utf8"))))) }));
@@ -597,7 +597,7 @@ function checkSet(set) {
           if (!/^--?[A-Za-z]/.test(a)) continue;
           const f = a.split("=")[0];
           if (!flags.has(f))
-            problem(w.doc, "project", `${cw}.args`, `${f} is not a flag of ${binary} (${binary === "sabodem" ? "client/main.cc" : "server/server_main.cc"})`);
+            problem(w.doc, "project", `${cw}.args`, `${f} is not a flag of ${binary} (${binary === "sabodem" ? "client/main.cc" : "server/app/server_main.cc"})`);
         }
         const res = c.resources || {};
         const req = cpuOf((res.requests || {}).cpu);

@@ -6,6 +6,7 @@ add_library(sabodem_engine
   core/state_archive.cc
   core/version.cc
   state/body_store.cc
+  state/pipe_section.cc
   state/plane.cc
   state/structure.cc
   world/world.cc

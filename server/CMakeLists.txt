@@ -21,6 +21,7 @@ add_custom_command(OUTPUT ${SABODEM_DASHBOARD_CC}
 add_library(sabodem_server_lib
   # layers, lowest first (docs/architecture.md, "server/"; tools/check_layers.py)
   case/proto_json.cc
+  case/violation.cc
   case/field_ranges.cc
   case/case_mapping.cc
   case/case_schema.cc

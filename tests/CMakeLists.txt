@@ -206,3 +206,12 @@ endif()
 add_test(NAME docs.case_reference_is_current
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/case_reference.py --check)
 set_tests_properties(docs.case_reference_is_current PROPERTIES LABELS unit TIMEOUT 60)
+
+# The layers of docs/architecture.md hold in the code (tools/check_layers.py: no include against
+# the declared order, no cycle between modules), and the check fails on each kind of bad include
+# planted in a copy of the tree (tools/check_layers_test.py).
+add_test(NAME tools.layer_check COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_layers.py)
+add_test(NAME tools.layer_check_catches_bad_includes
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/check_layers_test.py)
+set_tests_properties(tools.layer_check tools.layer_check_catches_bad_includes PROPERTIES
+  LABELS unit TIMEOUT 120)

@@ -27,18 +27,13 @@
 #include "engine/core/result.h"
 #include "engine/core/state_archive.h"
 #include "engine/state/body_store.h"
+#include "engine/state/grain_shape.h"
 
 namespace sabodem {
 
 struct GrainBondSettings {
   double stiffness_n_per_m = 1.0e6;  // normal and shear; bending and twisting k r^2 / 2
   double damping_ratio = 0.5;        // of every spring, on its pair's mass or inertia
-};
-
-// The shape of the grains a source emits: how many spheres, how far apart (scene/boulder_feed.h).
-struct GrainShape {
-  int members = 1;            // 1: a plain sphere, no bonds
-  double aspect_ratio = 1.0;  // (centre spacing + member diameter) / member diameter
 };
 
 class GrainBonds {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/bonds/connect_springs.h"
 #include "engine/core/math.h"
+#include "engine/state/pipe_section.h"
 
 namespace sabodem {
 

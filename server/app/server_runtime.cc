@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "server/api/http_listener.h"
+#include "server/executors/local_executor.h"
 #include "server/store/record_log.h"
 
 namespace sabodem::server {
@@ -108,7 +109,9 @@ Status ServerRuntime::start(const ServerConfig& c) {
       if (ec) return Error::invalid("--slurm-worker", "cannot find this program: " + ec.message());
     }
     executor = std::make_unique<SlurmExecutor>(so_slurm);
-  } else if (c.executor != "local") {
+  } else if (c.executor == "local") {
+    executor = std::make_unique<LocalExecutor>();
+  } else {
     return Error::invalid("--executor", "\"" + c.executor + "\": local or slurm");
   }
   // the Slurm tasks find their job by its path, which must be the same on every node (a shared

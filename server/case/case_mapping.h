@@ -1,9 +1,6 @@
 // The edge between the wire and the engine: a proto Case (or its JSON text) becomes engine
 // settings, with every problem reported by its field path ("flow.depth_m: must be > 0, got -0.1").
-// This is also the one place where engine errors turn into grpc::Status.
 #pragma once
-
-#include <grpcpp/support/status.h>
 
 #include <string>
 #include <vector>
@@ -11,13 +8,9 @@
 #include "engine/core/result.h"
 #include "engine/scene/case_settings.h"
 #include "sabodem/v1/service.pb.h"
+#include "server/case/violation.h"
 
 namespace sabodem::server {
-
-struct Violation {
-  std::string field;
-  std::string description;
-};
 
 // Parses a case file's text (proto3 JSON). Unknown fields, wrong types and malformed JSON are
 // violations with the parser's position.
@@ -42,9 +35,5 @@ std::string case_to_json(const v1::Case& c);  // pretty, proto field names
 // The submitted case file's text with `provenance` set to this build (the rest as given, key
 // order kept): the results folder's case.json. Text that is not a JSON object comes back as is.
 std::string case_json_with_provenance(const std::string& text);
-grpc::Status to_grpc_status(const Error& e);
-// INVALID_ARGUMENT with a google.rpc.BadRequest detail holding every violation; the message
-// lists them too unless one is given.
-grpc::Status invalid_argument(const std::vector<Violation>& v, const std::string& message = "");
 
 }  // namespace sabodem::server

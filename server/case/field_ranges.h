@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "server/case/case_mapping.h"
+#include "server/case/violation.h"
 
 namespace sabodem::server {
 

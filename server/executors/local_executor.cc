@@ -11,7 +11,7 @@
 #include "engine/core/state_archive.h"
 #include "engine/observe/load_history.h"
 #include "engine/scene/case_builder.h"
-#include "server/jobs/job_manager.h"
+#include "server/jobs/job.h"
 #include "server/store/record_log.h"
 
 namespace sabodem::server {

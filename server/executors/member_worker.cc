@@ -7,7 +7,7 @@
 #include "engine/world/worker_team.h"
 #include "server/case/case_mapping.h"
 #include "server/executors/local_executor.h"
-#include "server/jobs/job_manager.h"
+#include "server/jobs/job.h"
 #include "server/store/record_log.h"
 
 namespace sabodem::server {

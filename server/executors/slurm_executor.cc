@@ -11,7 +11,7 @@
 #include "server/executors/member_copier.h"
 #include "server/executors/member_worker.h"
 #include "server/executors/subprocess.h"
-#include "server/jobs/job_manager.h"
+#include "server/jobs/job.h"
 #include "server/store/record_log.h"
 
 namespace sabodem::server {

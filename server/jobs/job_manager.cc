@@ -14,7 +14,6 @@
 #include "engine/world/worker_team.h"
 #include "server/case/case_mapping.h"
 #include "server/case/proto_json.h"
-#include "server/executors/local_executor.h"
 #include "server/jobs/ensemble_summary.h"
 #include "server/store/job_checkpoint.h"
 #include "server/store/result_files.h"
@@ -96,7 +95,7 @@ JobManager::JobManager(JobStore& store, ServerLimits limits, int workers,
                        std::unique_ptr<Executor> executor)
     : store_(store),
       limits_(limits),
-      executor_(executor ? std::move(executor) : std::make_unique<LocalExecutor>()),
+      executor_(std::move(executor)),
       workers_(std::max(1, workers)) {}
 
 JobManager::~JobManager() {

@@ -11,7 +11,7 @@
 
 #include "engine/core/result.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/jobs/job_manager.h"
+#include "server/jobs/job.h"
 
 namespace sabodem::server {
 

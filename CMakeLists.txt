@@ -43,6 +43,16 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 
+# Every project header is addressed by its path under sabodem/ (#include "sabodem/engine/core/math.h"),
+# in the build tree as when installed, so that no consumer's own engine/ or server/ folder can stand
+# in for ours. The build tree's include/sabodem/ holds links to the source folders.
+set(SABODEM_INCLUDE_ROOT ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${SABODEM_INCLUDE_ROOT}/sabodem)
+foreach(component engine server client)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${component} ${SABODEM_INCLUDE_ROOT}/sabodem/${component}
+    SYMBOLIC)
+endforeach()
+
 add_subdirectory(engine)
 if(SABODEM_BUILD_SERVER)
   find_package(Protobuf REQUIRED)

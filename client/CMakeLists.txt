@@ -1,7 +1,7 @@
 add_library(sabodem_client_lib cli_support.cc connection.cc force_unit.cc live_view.cc load_plot.cc help_topics.cc
   sweep_command.cc sweep_results.cc sweep_view.cc
   view_script.cc)
-target_include_directories(sabodem_client_lib PUBLIC ${PROJECT_SOURCE_DIR} ${CLI11_INCLUDE})
+target_include_directories(sabodem_client_lib PUBLIC ${SABODEM_INCLUDE_ROOT} ${CLI11_INCLUDE})
 # the client talks only to the proto; the in-process server is the one way in to the engine
 target_link_libraries(sabodem_client_lib PUBLIC sabodem_proto sabodem_server_lib PkgConfig::CAIRO)
 target_compile_options(sabodem_client_lib PRIVATE ${SABODEM_WARNINGS})

@@ -1,4 +1,4 @@
-#include "client/cli_support.h"
+#include "sabodem/client/cli_support.h"
 
 #include <filesystem>
 #include <fstream>
@@ -6,8 +6,8 @@
 #include <random>
 #include <sstream>
 
-#include "client/exit_codes.h"
-#include "server/case/proto_json.h"
+#include "sabodem/client/exit_codes.h"
+#include "sabodem/server/case/proto_json.h"
 
 namespace sabodem::cli {
 

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <string>
 
-#include "client/connection.h"
+#include "sabodem/client/connection.h"
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::cli {

@@ -1,4 +1,4 @@
-#include "client/connection.h"
+#include "sabodem/client/connection.h"
 
 #include <cstdlib>
 #include <fstream>
@@ -6,8 +6,8 @@
 
 #include <grpcpp/generic/generic_stub.h>
 
-#include "client/exit_codes.h"
-#include "server/app/server_runtime.h"
+#include "sabodem/client/exit_codes.h"
+#include "sabodem/server/app/server_runtime.h"
 
 namespace sabodem::cli {
 namespace {

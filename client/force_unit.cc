@@ -1,4 +1,4 @@
-#include "client/force_unit.h"
+#include "sabodem/client/force_unit.h"
 
 #include <cmath>
 #include <cstdio>

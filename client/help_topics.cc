@@ -1,4 +1,4 @@
-#include "client/help_topics.h"
+#include "sabodem/client/help_topics.h"
 
 namespace sabodem::cli {
 

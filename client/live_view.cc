@@ -1,4 +1,4 @@
-#include "client/live_view.h"
+#include "sabodem/client/live_view.h"
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "client/force_unit.h"
-#include "server/case/proto_json.h"
+#include "sabodem/client/force_unit.h"
+#include "sabodem/server/case/proto_json.h"
 
 namespace sabodem::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "client/load_plot.h"
+#include "sabodem/client/load_plot.h"
 
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -10,7 +10,7 @@
 #include <map>
 #include <sstream>
 
-#include "client/force_unit.h"
+#include "sabodem/client/force_unit.h"
 
 namespace sabodem::cli {
 namespace {

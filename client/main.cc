@@ -22,18 +22,18 @@
 #include <sstream>
 #include <thread>
 
-#include "client/cli_support.h"
-#include "client/connection.h"
-#include "client/exit_codes.h"
-#include "client/force_unit.h"
-#include "client/help_topics.h"
-#include "client/live_view.h"
-#include "client/load_plot.h"
-#include "client/sweep_command.h"
-#include "client/view_script.h"
-#include "engine/core/version.h"
-#include "server/case/case_schema.h"
-#include "server/case/proto_json.h"
+#include "sabodem/client/cli_support.h"
+#include "sabodem/client/connection.h"
+#include "sabodem/client/exit_codes.h"
+#include "sabodem/client/force_unit.h"
+#include "sabodem/client/help_topics.h"
+#include "sabodem/client/live_view.h"
+#include "sabodem/client/load_plot.h"
+#include "sabodem/client/sweep_command.h"
+#include "sabodem/client/view_script.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/server/case/case_schema.h"
+#include "sabodem/server/case/proto_json.h"
 
 namespace fs = std::filesystem;
 using namespace sabodem;

@@ -1,4 +1,4 @@
-#include "client/sweep_command.h"
+#include "sabodem/client/sweep_command.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
@@ -10,14 +10,14 @@
 #include <iostream>
 #include <thread>
 
-#include "client/cli_support.h"
-#include "client/exit_codes.h"
-#include "client/force_unit.h"
-#include "client/live_view.h"
-#include "client/load_plot.h"
-#include "client/sweep_results.h"
-#include "client/sweep_view.h"
-#include "server/sweeps/sweep_points.h"
+#include "sabodem/client/cli_support.h"
+#include "sabodem/client/exit_codes.h"
+#include "sabodem/client/force_unit.h"
+#include "sabodem/client/live_view.h"
+#include "sabodem/client/load_plot.h"
+#include "sabodem/client/sweep_results.h"
+#include "sabodem/client/sweep_view.h"
+#include "sabodem/server/sweeps/sweep_points.h"
 
 namespace sabodem::cli {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "client/connection.h"
+#include "sabodem/client/connection.h"
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::cli {

@@ -1,4 +1,4 @@
-#include "client/sweep_results.h"
+#include "sabodem/client/sweep_results.h"
 
 #include <algorithm>
 #include <cmath>

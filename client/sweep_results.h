@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "client/load_plot.h"
+#include "sabodem/client/load_plot.h"
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::cli {

@@ -1,4 +1,4 @@
-#include "client/sweep_view.h"
+#include "sabodem/client/sweep_view.h"
 
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "client/force_unit.h"
-#include "server/case/proto_json.h"
+#include "sabodem/client/force_unit.h"
+#include "sabodem/server/case/proto_json.h"
 
 namespace sabodem::cli {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "client/live_view.h"
+#include "sabodem/client/live_view.h"
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::cli {

@@ -1,8 +1,8 @@
-#include "client/view_script.h"
+#include "sabodem/client/view_script.h"
 
 #include <filesystem>
 
-#include "server/store/record_log.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::cli {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem::cli {
 

@@ -39,11 +39,10 @@ add_library(sabodem_engine
   scene/boulder_feed.cc
 
 )
-# Headers include each other as "engine/...": the source tree when building, include/sabodem
-# (and include, for <sabodem/engine/...>) when installed.
+# Headers include each other as "sabodem/engine/...": the build tree's include/ (links to the
+# source folders, top-level CMakeLists.txt) when building, include/ when installed.
 target_include_directories(sabodem_engine PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sabodem>
+  $<BUILD_INTERFACE:${SABODEM_INCLUDE_ROOT}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(sabodem_engine PROPERTIES EXPORT_NAME engine)
 # The build's identity (engine/core/version.h): the project version, and the git revision as of

@@ -49,7 +49,7 @@ add_library(sabodem_server_lib
   api/simulation_service.cc
   app/json_log_formatter.cc
   app/server_runtime.cc)
-target_include_directories(sabodem_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sabodem_server_lib PUBLIC ${SABODEM_INCLUDE_ROOT})
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})

@@ -1,4 +1,4 @@
-#include "engine/bonds/connect_springs.h"
+#include "sabodem/engine/bonds/connect_springs.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

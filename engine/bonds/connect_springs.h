@@ -19,11 +19,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/core/result.h"
-#include "engine/core/state_archive.h"
-#include "engine/state/body_store.h"
-#include "engine/state/pipe_section.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/pipe_section.h"
 
 namespace sabodem {
 

@@ -1,10 +1,10 @@
-#include "engine/bonds/grain_bonds.h"
+#include "sabodem/engine/bonds/grain_bonds.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
 namespace {

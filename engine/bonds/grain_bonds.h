@@ -23,11 +23,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/core/result.h"
-#include "engine/core/state_archive.h"
-#include "engine/state/body_store.h"
-#include "engine/state/grain_shape.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/grain_shape.h"
 
 namespace sabodem {
 

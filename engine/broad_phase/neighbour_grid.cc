@@ -1,4 +1,4 @@
-#include "engine/broad_phase/neighbour_grid.h"
+#include "sabodem/engine/broad_phase/neighbour_grid.h"
 
 #include <algorithm>
 #include <cmath>

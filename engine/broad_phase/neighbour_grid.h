@@ -13,11 +13,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/contact/contact_cache.h"
-#include "engine/contact/contact_law_table.h"
-#include "engine/state/body_store.h"
-#include "engine/state/periodicity.h"
-#include "engine/state/plane.h"
+#include "sabodem/engine/contact/contact_cache.h"
+#include "sabodem/engine/contact/contact_law_table.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/periodicity.h"
+#include "sabodem/engine/state/plane.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/contact/contact_cache.h"
+#include "sabodem/engine/contact/contact_cache.h"
 
 namespace sabodem {
 namespace {

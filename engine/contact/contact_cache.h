@@ -14,12 +14,12 @@
 #include <unordered_map>
 #include <vector>
 
-#include "engine/contact/contact_law.h"
-#include "engine/contact/hertz_mindlin.h"
-#include "engine/contact/linear_spring_dashpot.h"
-#include "engine/core/math.h"
-#include "engine/core/state_archive.h"
-#include "engine/state/body_store.h"
+#include "sabodem/engine/contact/contact_law.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
+#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/state/body_store.h"
 
 namespace sabodem {
 

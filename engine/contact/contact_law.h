@@ -26,8 +26,8 @@
 #include <limits>
 #include <tuple>
 
-#include "engine/core/math.h"
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/contact/contact_law_table.h"
+#include "sabodem/engine/contact/contact_law_table.h"
 
 namespace sabodem {
 

@@ -7,9 +7,9 @@
 #include <variant>
 #include <vector>
 
-#include "engine/contact/contact_law.h"
-#include "engine/contact/hertz_mindlin.h"
-#include "engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/contact_law.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
+#include "sabodem/engine/contact/linear_spring_dashpot.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/contact/contact_params.h"
+#include "sabodem/engine/contact/contact_params.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,10 +1,10 @@
-#include "engine/contact/contact_solver.h"
+#include "sabodem/engine/contact/contact_solver.h"
 
 #include <algorithm>
 
-#include "engine/narrow_phase/sphere_cylinder.h"
-#include "engine/narrow_phase/sphere_plane.h"
-#include "engine/narrow_phase/sphere_sphere.h"
+#include "sabodem/engine/narrow_phase/sphere_cylinder.h"
+#include "sabodem/engine/narrow_phase/sphere_plane.h"
+#include "sabodem/engine/narrow_phase/sphere_sphere.h"
 
 namespace sabodem {
 namespace {

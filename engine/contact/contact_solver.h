@@ -10,13 +10,13 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/contact/contact_cache.h"
-#include "engine/contact/contact_law_table.h"
-#include "engine/contact/pair_partition.h"
-#include "engine/narrow_phase/joint_table.h"
-#include "engine/state/body_store.h"
-#include "engine/state/periodicity.h"
-#include "engine/state/plane.h"
+#include "sabodem/engine/contact/contact_cache.h"
+#include "sabodem/engine/contact/contact_law_table.h"
+#include "sabodem/engine/contact/pair_partition.h"
+#include "sabodem/engine/narrow_phase/joint_table.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/periodicity.h"
+#include "sabodem/engine/state/plane.h"
 
 namespace sabodem {
 

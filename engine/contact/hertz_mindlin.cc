@@ -1,4 +1,4 @@
-#include "engine/contact/hertz_mindlin.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <map>
 #include <mutex>
 
-#include "engine/core/math.h"
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
 

@@ -20,8 +20,8 @@
 #include <cmath>
 #include <string>
 
-#include "engine/contact/contact_law.h"
-#include "engine/core/result.h"
+#include "sabodem/engine/contact/contact_law.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem {
 

@@ -1,9 +1,9 @@
-#include "engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/linear_spring_dashpot.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
 

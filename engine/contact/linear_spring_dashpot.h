@@ -24,8 +24,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "engine/contact/contact_law.h"
-#include "engine/contact/contact_params.h"
+#include "sabodem/engine/contact/contact_law.h"
+#include "sabodem/engine/contact/contact_params.h"
 
 namespace sabodem {
 

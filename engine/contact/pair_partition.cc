@@ -1,4 +1,4 @@
-#include "engine/contact/pair_partition.h"
+#include "sabodem/engine/contact/pair_partition.h"
 
 #include <algorithm>
 

@@ -29,7 +29,7 @@
 #include <tuple>
 #include <vector>
 
-#include "engine/contact/contact_cache.h"
+#include "sabodem/engine/contact/contact_cache.h"
 
 namespace sabodem {
 

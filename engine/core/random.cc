@@ -1,4 +1,4 @@
-#include "engine/core/random.h"
+#include "sabodem/engine/core/random.h"
 
 #include <algorithm>
 #include <cmath>

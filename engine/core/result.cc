@@ -1,4 +1,4 @@
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/stability.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

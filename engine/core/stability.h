@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

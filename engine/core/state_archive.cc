@@ -1,4 +1,4 @@
-#include "engine/core/state_archive.h"
+#include "sabodem/engine/core/state_archive.h"
 
 namespace sabodem {
 

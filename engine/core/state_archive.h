@@ -14,7 +14,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem {
 

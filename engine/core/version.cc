@@ -1,4 +1,4 @@
-#include "engine/core/version.h"
+#include "sabodem/engine/core/version.h"
 
 #ifndef SABODEM_VERSION
 #error "SABODEM_VERSION is set by engine/CMakeLists.txt"

@@ -1,4 +1,4 @@
-#include "engine/flow/water_flow.h"
+#include "sabodem/engine/flow/water_flow.h"
 
 #include <algorithm>
 #include <cmath>

@@ -26,9 +26,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/random.h"
-#include "engine/core/result.h"
-#include "engine/state/body_force_field.h"
+#include "sabodem/engine/core/random.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/state/body_force_field.h"
 
 namespace sabodem {
 

@@ -1,9 +1,9 @@
-#include "engine/integrate/integrator.h"
+#include "sabodem/engine/integrate/integrator.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "engine/integrate/posture_matrix.h"
+#include "sabodem/engine/integrate/posture_matrix.h"
 
 namespace sabodem {
 namespace {

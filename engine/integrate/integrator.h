@@ -15,8 +15,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/state/body_store.h"
-#include "engine/state/periodicity.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/periodicity.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/integrate/posture_matrix.h"
+#include "sabodem/engine/integrate/posture_matrix.h"
 
 #include <cmath>
 

@@ -14,7 +14,7 @@
 // first order and does not keep a_x and a_y orthogonal; the verification suite measures its drift.
 #pragma once
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/narrow_phase/joint_table.h"
+#include "sabodem/engine/narrow_phase/joint_table.h"
 
 #include <algorithm>
 #include <cmath>

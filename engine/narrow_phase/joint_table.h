@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/state/body_store.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/state/body_store.h"
 
 namespace sabodem {
 

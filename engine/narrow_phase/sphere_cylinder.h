@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "engine/narrow_phase/contact_geometry.h"
+#include "sabodem/engine/narrow_phase/contact_geometry.h"
 
 namespace sabodem {
 

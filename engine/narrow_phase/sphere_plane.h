@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/narrow_phase/contact_geometry.h"
-#include "engine/state/plane.h"
+#include "sabodem/engine/narrow_phase/contact_geometry.h"
+#include "sabodem/engine/state/plane.h"
 
 namespace sabodem {
 

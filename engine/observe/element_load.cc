@@ -1,4 +1,4 @@
-#include "engine/observe/element_load.h"
+#include "sabodem/engine/observe/element_load.h"
 
 #include <cmath>
 

@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/bonds/connect_springs.h"
-#include "engine/core/math.h"
-#include "engine/state/body_store.h"
-#include "engine/state/structure.h"
+#include "sabodem/engine/bonds/connect_springs.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/structure.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/observe/load_cell_filter.h"
+#include "sabodem/engine/observe/load_cell_filter.h"
 
 #include <cmath>
 #include <string>

@@ -12,8 +12,8 @@
 // well below the frame's ringing). docs/validation.md, "The load-cell channel".
 #pragma once
 
-#include "engine/core/result.h"
-#include "engine/core/state_archive.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/core/state_archive.h"
 
 namespace sabodem {
 

@@ -1,10 +1,10 @@
-#include "engine/observe/load_evaluator.h"
+#include "sabodem/engine/observe/load_evaluator.h"
 
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
-#include "engine/observe/element_load.h"
+#include "sabodem/engine/observe/element_load.h"
 
 namespace sabodem {
 

@@ -16,10 +16,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/bonds/connect_springs.h"
-#include "engine/observe/structure_loads.h"
-#include "engine/state/body_store.h"
-#include "engine/state/structure.h"
+#include "sabodem/engine/bonds/connect_springs.h"
+#include "sabodem/engine/observe/structure_loads.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/structure.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/observe/load_history.h"
+#include "sabodem/engine/observe/load_history.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "engine/core/state_archive.h"
-#include "engine/observe/observer.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/observe/observer.h"
 
 namespace sabodem {
 

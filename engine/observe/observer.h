@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/core/result.h"
-#include "engine/observe/element_load.h"
-#include "engine/observe/structure_loads.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/observe/element_load.h"
+#include "sabodem/engine/observe/structure_loads.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/observe/stage_profile.h"
+#include "sabodem/engine/observe/stage_profile.h"
 
 namespace sabodem {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/scene/boulder_feed.h"
+#include "sabodem/engine/scene/boulder_feed.h"
 
 #include <algorithm>
 #include <cmath>

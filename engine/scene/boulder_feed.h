@@ -16,9 +16,9 @@
 
 #include <cstddef>
 
-#include "engine/bonds/grain_bonds.h"
-#include "engine/core/random.h"
-#include "engine/state/boulder_source.h"
+#include "sabodem/engine/bonds/grain_bonds.h"
+#include "sabodem/engine/core/random.h"
+#include "sabodem/engine/state/boulder_source.h"
 
 namespace sabodem {
 

@@ -1,12 +1,12 @@
-#include "engine/scene/case_builder.h"
+#include "sabodem/engine/scene/case_builder.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "engine/contact/hertz_mindlin.h"
-#include "engine/core/random.h"
-#include "engine/scene/boulder_feed.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
+#include "sabodem/engine/core/random.h"
+#include "sabodem/engine/scene/boulder_feed.h"
 
 namespace sabodem {
 namespace {

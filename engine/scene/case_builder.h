@@ -6,12 +6,12 @@
 #include <memory>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/flow/water_flow.h"
-#include "engine/scene/case_settings.h"
-#include "engine/scene/dam_builder.h"
-#include "engine/scene/design_load.h"
-#include "engine/world/world.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/flow/water_flow.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "sabodem/engine/scene/dam_builder.h"
+#include "sabodem/engine/scene/design_load.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem {
 

@@ -7,12 +7,12 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/bonds/grain_bonds.h"
-#include "engine/contact/contact_params.h"
-#include "engine/flow/water_flow.h"
-#include "engine/integrate/integrator.h"
-#include "engine/observe/load_history.h"
-#include "engine/scene/dam_builder.h"
+#include "sabodem/engine/bonds/grain_bonds.h"
+#include "sabodem/engine/contact/contact_params.h"
+#include "sabodem/engine/flow/water_flow.h"
+#include "sabodem/engine/integrate/integrator.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/dam_builder.h"
 
 namespace sabodem {
 

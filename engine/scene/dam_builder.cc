@@ -1,4 +1,4 @@
-#include "engine/scene/dam_builder.h"
+#include "sabodem/engine/scene/dam_builder.h"
 
 #include <cmath>
 #include <sstream>

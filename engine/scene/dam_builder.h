@@ -12,8 +12,8 @@
 
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/scene/frame_builder.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/scene/frame_builder.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/scene/design_load.h"
+#include "sabodem/engine/scene/design_load.h"
 
 #include <cmath>
 #include <sstream>

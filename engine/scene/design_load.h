@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "engine/scene/case_settings.h"
+#include "sabodem/engine/scene/case_settings.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/scene/frame_builder.h"
+#include "sabodem/engine/scene/frame_builder.h"
 
 #include <algorithm>
 #include <cmath>

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/state/structure.h"
-#include "engine/world/world.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/state/structure.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem {
 

@@ -5,8 +5,8 @@
 
 #include <cstddef>
 
-#include "engine/core/state_archive.h"
-#include "engine/state/body_store.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/state/body_store.h"
 
 namespace sabodem {
 

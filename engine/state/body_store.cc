@@ -1,4 +1,4 @@
-#include "engine/state/body_store.h"
+#include "sabodem/engine/state/body_store.h"
 
 #include <cstring>
 

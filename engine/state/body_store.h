@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/core/result.h"
-#include "engine/core/state_archive.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/core/state_archive.h"
 
 namespace sabodem {
 

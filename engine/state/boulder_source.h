@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "engine/core/state_archive.h"
-#include "engine/state/body_store.h"
-#include "engine/state/grain_shape.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/grain_shape.h"
 
 namespace sabodem {
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/state/pipe_section.h"
+#include "sabodem/engine/state/pipe_section.h"
 
 #include <cmath>
 

@@ -4,7 +4,7 @@
 // reads.
 #pragma once
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/state/plane.h"
+#include "sabodem/engine/state/plane.h"
 
 namespace sabodem {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/core/math.h"
+#include "sabodem/engine/core/math.h"
 
 namespace sabodem {
 

@@ -1,4 +1,4 @@
-#include "engine/state/structure.h"
+#include "sabodem/engine/state/structure.h"
 
 namespace sabodem {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/math.h"
-#include "engine/state/pipe_section.h"
+#include "sabodem/engine/core/math.h"
+#include "sabodem/engine/state/pipe_section.h"
 
 namespace sabodem {
 

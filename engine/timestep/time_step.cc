@@ -1,4 +1,4 @@
-#include "engine/timestep/time_step.h"
+#include "sabodem/engine/timestep/time_step.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "engine/core/stability.h"
+#include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
 namespace {

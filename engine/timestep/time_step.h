@@ -21,11 +21,11 @@
 #include <limits>
 #include <string>
 
-#include "engine/bonds/connect_springs.h"
-#include "engine/contact/contact_law_table.h"
-#include "engine/core/result.h"
-#include "engine/state/body_store.h"
-#include "engine/state/plane.h"
+#include "sabodem/engine/bonds/connect_springs.h"
+#include "sabodem/engine/contact/contact_law_table.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/state/body_store.h"
+#include "sabodem/engine/state/plane.h"
 
 namespace sabodem {
 

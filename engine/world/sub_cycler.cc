@@ -1,4 +1,4 @@
-#include "engine/world/sub_cycler.h"
+#include "sabodem/engine/world/sub_cycler.h"
 
 #include <algorithm>
 #include <cmath>

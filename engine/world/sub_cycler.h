@@ -40,11 +40,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/bonds/connect_springs.h"
-#include "engine/contact/contact_cache.h"
-#include "engine/contact/contact_solver.h"
-#include "engine/integrate/integrator.h"
-#include "engine/state/body_store.h"
+#include "sabodem/engine/bonds/connect_springs.h"
+#include "sabodem/engine/contact/contact_cache.h"
+#include "sabodem/engine/contact/contact_solver.h"
+#include "sabodem/engine/integrate/integrator.h"
+#include "sabodem/engine/state/body_store.h"
 
 namespace sabodem {
 

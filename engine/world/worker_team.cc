@@ -1,4 +1,4 @@
-#include "engine/world/worker_team.h"
+#include "sabodem/engine/world/worker_team.h"
 
 #include <algorithm>
 

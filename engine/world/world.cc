@@ -1,4 +1,4 @@
-#include "engine/world/world.h"
+#include "sabodem/engine/world/world.h"
 
 #include <algorithm>
 #include <chrono>

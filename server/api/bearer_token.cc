@@ -1,4 +1,4 @@
-#include "server/api/bearer_token.h"
+#include "sabodem/server/api/bearer_token.h"
 
 #include <algorithm>
 

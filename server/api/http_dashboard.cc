@@ -1,9 +1,9 @@
-#include "server/api/http_dashboard.h"
+#include "sabodem/server/api/http_dashboard.h"
 
 // before httplib.h: it brings <resolv.h>, whose macro _res breaks Eigen's parameters of that name
-#include "server/api/bearer_token.h"
-#include "server/case/proto_json.h"
-#include "server/jobs/job_manager.h"
+#include "sabodem/server/api/bearer_token.h"
+#include "sabodem/server/case/proto_json.h"
+#include "sabodem/server/jobs/job_manager.h"
 
 #include <google/protobuf/util/time_util.h>
 #include <httplib.h>

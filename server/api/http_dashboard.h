@@ -19,8 +19,8 @@
 #include <string>
 #include <thread>
 
-#include "engine/core/result.h"
-#include "server/api/http_listener.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/api/http_listener.h"
 
 namespace sabodem::server {
 

@@ -1,4 +1,4 @@
-#include "server/api/http_listener.h"
+#include "sabodem/server/api/http_listener.h"
 
 #include <httplib.h>
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <thread>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
 
 namespace httplib {
 class Server;

@@ -1,11 +1,11 @@
-#include "server/api/metrics_endpoint.h"
+#include "sabodem/server/api/metrics_endpoint.h"
 
 #include <httplib.h>
 
 #include <cmath>
 #include <sstream>
 
-#include "engine/core/version.h"
+#include "sabodem/engine/core/version.h"
 
 namespace sabodem::server {
 namespace {

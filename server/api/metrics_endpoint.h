@@ -10,9 +10,9 @@
 #include <string>
 #include <thread>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/api/http_listener.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/api/http_listener.h"
 
 namespace sabodem::server {
 

@@ -1,6 +1,6 @@
-#include "server/api/simulation_service.h"
+#include "sabodem/server/api/simulation_service.h"
 
-#include "engine/core/version.h"
+#include "sabodem/engine/core/version.h"
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -9,11 +9,11 @@
 #include <fstream>
 #include <optional>
 
-#include "engine/scene/case_builder.h"
-#include "server/api/bearer_token.h"
-#include "server/case/case_mapping.h"
-#include "server/jobs/load_follower.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/api/bearer_token.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/jobs/load_follower.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 namespace {

@@ -10,9 +10,9 @@
 #include <atomic>
 #include <string>
 
+#include "sabodem/server/jobs/job_manager.h"
+#include "sabodem/server/sweeps/sweep_manager.h"
 #include "sabodem/v1/service.grpc.pb.h"
-#include "server/jobs/job_manager.h"
-#include "server/sweeps/sweep_manager.h"
 
 namespace sabodem::server {
 

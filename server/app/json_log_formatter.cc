@@ -1,4 +1,4 @@
-#include "server/app/json_log_formatter.h"
+#include "sabodem/server/app/json_log_formatter.h"
 
 #include <chrono>
 #include <cstdio>

@@ -7,10 +7,10 @@
 #include <csignal>
 #include <thread>
 
-#include "engine/core/version.h"
-#include "server/app/json_log_formatter.h"
-#include "server/app/server_runtime.h"
-#include "server/executors/member_worker.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/server/app/json_log_formatter.h"
+#include "sabodem/server/app/server_runtime.h"
+#include "sabodem/server/executors/member_worker.h"
 
 namespace {
 std::atomic<int> g_signal{0};

@@ -1,4 +1,4 @@
-#include "server/app/server_runtime.h"
+#include "sabodem/server/app/server_runtime.h"
 
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
@@ -12,9 +12,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "server/api/http_listener.h"
-#include "server/executors/local_executor.h"
-#include "server/store/record_log.h"
+#include "sabodem/server/api/http_listener.h"
+#include "sabodem/server/executors/local_executor.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 namespace {

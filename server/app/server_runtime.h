@@ -8,13 +8,13 @@
 #include <memory>
 #include <string>
 
-#include "engine/core/result.h"
-#include "server/api/http_dashboard.h"
-#include "server/api/metrics_endpoint.h"
-#include "server/api/simulation_service.h"
-#include "server/executors/slurm_executor.h"
-#include "server/jobs/job_manager.h"
-#include "server/store/job_store.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/api/http_dashboard.h"
+#include "sabodem/server/api/metrics_endpoint.h"
+#include "sabodem/server/api/simulation_service.h"
+#include "sabodem/server/executors/slurm_executor.h"
+#include "sabodem/server/jobs/job_manager.h"
+#include "sabodem/server/store/job_store.h"
 
 namespace sabodem::server {
 

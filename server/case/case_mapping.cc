@@ -1,4 +1,4 @@
-#include "server/case/case_mapping.h"
+#include "sabodem/server/case/case_mapping.h"
 
 #include <google/protobuf/util/json_util.h>
 
@@ -8,10 +8,10 @@
 #include <set>
 #include <sstream>
 
-#include "engine/core/version.h"
-#include "engine/scene/case_builder.h"
-#include "server/case/field_ranges.h"
-#include "server/case/proto_json.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/case/field_ranges.h"
+#include "sabodem/server/case/proto_json.h"
 
 namespace sabodem::server {
 namespace {

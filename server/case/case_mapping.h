@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/scene/case_settings.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "sabodem/server/case/violation.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/case/violation.h"
 
 namespace sabodem::server {
 

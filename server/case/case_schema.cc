@@ -1,4 +1,4 @@
-#include "server/case/case_schema.h"
+#include "sabodem/server/case/case_schema.h"
 
 #include <google/protobuf/descriptor.h>
 
@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "engine/core/version.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/server/case/field_ranges.h"
 #include "sabodem/v1/case.pb.h"
-#include "server/case/field_ranges.h"
 
 namespace sabodem::server {
 namespace {

@@ -1,4 +1,4 @@
-#include "server/case/field_ranges.h"
+#include "sabodem/server/case/field_ranges.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/unknown_field_set.h>

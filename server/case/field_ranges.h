@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "server/case/violation.h"
+#include "sabodem/server/case/violation.h"
 
 namespace sabodem::server {
 

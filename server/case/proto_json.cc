@@ -1,4 +1,4 @@
-#include "server/case/proto_json.h"
+#include "sabodem/server/case/proto_json.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/io/coded_stream.h>

@@ -1,4 +1,4 @@
-#include "server/case/violation.h"
+#include "sabodem/server/case/violation.h"
 
 #include <sstream>
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem::server {
 

@@ -1,4 +1,4 @@
-#include "server/executors/local_executor.h"
+#include "sabodem/server/executors/local_executor.h"
 
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <optional>
 
-#include "engine/core/state_archive.h"
-#include "engine/observe/load_history.h"
-#include "engine/scene/case_builder.h"
-#include "server/jobs/job.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/jobs/job.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 namespace {

@@ -4,7 +4,7 @@
 // interrupted: docs/api.md, "What survives which fault").
 #pragma once
 
-#include "server/jobs/executor.h"
+#include "sabodem/server/jobs/executor.h"
 
 namespace sabodem::server {
 

@@ -1,7 +1,7 @@
-#include "server/executors/member_copier.h"
+#include "sabodem/server/executors/member_copier.h"
 
+#include "sabodem/server/executors/member_worker.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/executors/member_worker.h"
 
 namespace sabodem::server {
 namespace {

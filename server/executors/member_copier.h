@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 

@@ -1,14 +1,14 @@
-#include "server/executors/member_worker.h"
+#include "sabodem/server/executors/member_worker.h"
 
 #include <spdlog/spdlog.h>
 
 #include <csignal>
 #include <filesystem>
-#include "engine/world/worker_team.h"
-#include "server/case/case_mapping.h"
-#include "server/executors/local_executor.h"
-#include "server/jobs/job.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/world/worker_team.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/executors/local_executor.h"
+#include "sabodem/server/jobs/job.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 namespace {

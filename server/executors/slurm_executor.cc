@@ -1,4 +1,4 @@
-#include "server/executors/slurm_executor.h"
+#include "sabodem/server/executors/slurm_executor.h"
 
 #include <spdlog/spdlog.h>
 
@@ -8,11 +8,11 @@
 #include <sstream>
 #include <thread>
 
-#include "server/executors/member_copier.h"
-#include "server/executors/member_worker.h"
-#include "server/executors/subprocess.h"
-#include "server/jobs/job.h"
-#include "server/store/record_log.h"
+#include "sabodem/server/executors/member_copier.h"
+#include "sabodem/server/executors/member_worker.h"
+#include "sabodem/server/executors/subprocess.h"
+#include "sabodem/server/jobs/job.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 namespace {

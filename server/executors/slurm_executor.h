@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "server/jobs/executor.h"
+#include "sabodem/server/jobs/executor.h"
 
 namespace sabodem::server {
 

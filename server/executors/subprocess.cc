@@ -1,4 +1,4 @@
-#include "server/executors/subprocess.h"
+#include "sabodem/server/executors/subprocess.h"
 
 #include <fcntl.h>
 #include <poll.h>

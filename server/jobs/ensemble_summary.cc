@@ -1,11 +1,11 @@
-#include "server/jobs/ensemble_summary.h"
+#include "sabodem/server/jobs/ensemble_summary.h"
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
 
-#include "engine/core/version.h"
+#include "sabodem/engine/core/version.h"
 
 namespace sabodem::server {
 

@@ -7,10 +7,10 @@
 
 #include <vector>
 
-#include "engine/observe/load_history.h"
-#include "engine/scene/design_load.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/design_load.h"
+#include "sabodem/server/store/job_checkpoint.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/store/job_checkpoint.h"
 
 namespace sabodem::server {
 

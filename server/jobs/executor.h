@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "sabodem/server/jobs/ensemble_summary.h"
+#include "sabodem/server/store/job_checkpoint.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/jobs/ensemble_summary.h"
-#include "server/store/job_checkpoint.h"
 
 namespace sabodem::server {
 

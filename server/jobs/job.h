@@ -9,9 +9,9 @@
 #include <memory>
 #include <mutex>
 
-#include "engine/scene/case_settings.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "sabodem/server/store/job_store.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/store/job_store.h"
 
 namespace sabodem::server {
 

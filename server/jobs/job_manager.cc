@@ -1,4 +1,4 @@
-#include "server/jobs/job_manager.h"
+#include "sabodem/server/jobs/job_manager.h"
 
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
@@ -8,15 +8,15 @@
 #include <filesystem>
 #include <optional>
 
-#include "engine/core/version.h"
-#include "engine/observe/load_history.h"
-#include "engine/scene/case_builder.h"
-#include "engine/world/worker_team.h"
-#include "server/case/case_mapping.h"
-#include "server/case/proto_json.h"
-#include "server/jobs/ensemble_summary.h"
-#include "server/store/job_checkpoint.h"
-#include "server/store/result_files.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/engine/world/worker_team.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/case/proto_json.h"
+#include "sabodem/server/jobs/ensemble_summary.h"
+#include "sabodem/server/store/job_checkpoint.h"
+#include "sabodem/server/store/result_files.h"
 
 namespace sabodem::server {
 namespace {

@@ -14,13 +14,13 @@
 #include <thread>
 #include <vector>
 
-#include "engine/scene/case_settings.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/jobs/executor.h"
+#include "sabodem/server/jobs/job.h"
+#include "sabodem/server/jobs/wall_time_model.h"
+#include "sabodem/server/store/job_store.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/case/case_mapping.h"
-#include "server/jobs/executor.h"
-#include "server/jobs/job.h"
-#include "server/jobs/wall_time_model.h"
-#include "server/store/job_store.h"
 
 namespace sabodem {
 struct Scene;

@@ -1,6 +1,6 @@
-#include "server/jobs/load_follower.h"
+#include "sabodem/server/jobs/load_follower.h"
 
-#include "server/store/record_log.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::server {
 

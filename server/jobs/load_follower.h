@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/jobs/job.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/jobs/job.h"
 
 namespace sabodem::server {
 

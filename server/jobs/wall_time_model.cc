@@ -1,4 +1,4 @@
-#include "server/jobs/wall_time_model.h"
+#include "sabodem/server/jobs/wall_time_model.h"
 
 #include <algorithm>
 #include <cmath>

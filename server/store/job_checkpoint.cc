@@ -1,12 +1,12 @@
-#include "server/store/job_checkpoint.h"
+#include "sabodem/server/store/job_checkpoint.h"
 
 #include <cstring>
 
-#include "engine/contact/hertz_mindlin.h"
-#include "engine/contact/linear_spring_dashpot.h"
-#include "engine/core/state_archive.h"
-#include "engine/core/version.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
+#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/core/version.h"
+#include "sabodem/server/store/record_log.h"
 
 #ifndef SABODEM_VERSION
 #define SABODEM_VERSION "unknown"

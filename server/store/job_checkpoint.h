@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/observe/load_history.h"
-#include "engine/scene/design_load.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/design_load.h"
 
 namespace sabodem::server {
 

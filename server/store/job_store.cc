@@ -1,4 +1,4 @@
-#include "server/store/job_store.h"
+#include "sabodem/server/store/job_store.h"
 
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
@@ -9,7 +9,7 @@
 #include <system_error>
 #include <thread>
 
-#include "server/case/case_mapping.h"
+#include "sabodem/server/case/case_mapping.h"
 
 namespace sabodem::server {
 namespace fs = std::filesystem;

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/store/record_log.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/store/record_log.h"
 
 namespace sabodem::server {
 

@@ -1,4 +1,4 @@
-#include "server/store/record_log.h"
+#include "sabodem/server/store/record_log.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>

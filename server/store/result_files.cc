@@ -1,4 +1,4 @@
-#include "server/store/result_files.h"
+#include "sabodem/server/store/result_files.h"
 
 #include <google/protobuf/util/json_util.h>
 
@@ -11,11 +11,11 @@
 #include <map>
 #include <sstream>
 
-#include "engine/scene/case_builder.h"
-#include "server/case/case_mapping.h"
-#include "server/case/proto_json.h"
-#include "server/store/record_log.h"
-#include "server/store/vtk_poly_data.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/case/proto_json.h"
+#include "sabodem/server/store/record_log.h"
+#include "sabodem/server/store/vtk_poly_data.h"
 
 namespace sabodem::server {
 

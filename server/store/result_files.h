@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/scene/case_settings.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/scene/case_settings.h"
 #include "sabodem/v1/service.pb.h"
 
 namespace sabodem::server {

@@ -1,4 +1,4 @@
-#include "server/store/vtk_poly_data.h"
+#include "sabodem/server/store/vtk_poly_data.h"
 
 #include <algorithm>
 #include <cstring>

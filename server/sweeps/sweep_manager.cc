@@ -1,4 +1,4 @@
-#include "server/sweeps/sweep_manager.h"
+#include "sabodem/server/sweeps/sweep_manager.h"
 
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
@@ -7,10 +7,10 @@
 #include <chrono>
 #include <filesystem>
 
-#include "server/case/case_mapping.h"
-#include "server/case/proto_json.h"
-#include "server/store/record_log.h"
-#include "server/sweeps/sweep_points.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/case/proto_json.h"
+#include "sabodem/server/store/record_log.h"
+#include "sabodem/server/sweeps/sweep_points.h"
 
 namespace sabodem::server {
 namespace {

@@ -16,10 +16,10 @@
 #include <thread>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/jobs/job_manager.h"
+#include "sabodem/server/store/job_store.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/jobs/job_manager.h"
-#include "server/store/job_store.h"
 
 namespace sabodem::server {
 

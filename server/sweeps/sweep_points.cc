@@ -1,4 +1,4 @@
-#include "server/sweeps/sweep_points.h"
+#include "sabodem/server/sweeps/sweep_points.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>

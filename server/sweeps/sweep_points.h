@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "engine/core/result.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/server/case/case_mapping.h"
 #include "sabodem/v1/service.pb.h"
-#include "server/case/case_mapping.h"
 
 namespace sabodem::server {
 

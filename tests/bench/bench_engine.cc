@@ -22,12 +22,12 @@
 #include <string>
 #include <vector>
 
-#include "tests/support/chute_scene.h"
+#include "support/chute_scene.h"
 
 #if defined(SABODEM_BENCH_CASES)
-#include "engine/scene/case_builder.h"
-#include "server/case/case_mapping.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/store/record_log.h"
 #endif
 
 using namespace sabodem;

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "engine/scene/dam_builder.h"
+#include "sabodem/engine/scene/dam_builder.h"
 
 using namespace sabodem;
 

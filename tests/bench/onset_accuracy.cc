@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

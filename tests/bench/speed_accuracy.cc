@@ -26,10 +26,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/observe/load_history.h"
-#include "engine/scene/case_builder.h"
-#include "server/case/case_mapping.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/store/record_log.h"
 
 using namespace sabodem;
 using Clock = std::chrono::steady_clock;

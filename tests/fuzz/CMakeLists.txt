@@ -78,7 +78,7 @@ sabodem_fuzz_copy(sabodem_server_lib sabodem_server_lib_fuzz
 function(sabodem_fuzzer name)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE sabodem_server_lib_fuzz)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${SABODEM_WARNINGS} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
@@ -88,7 +88,7 @@ sabodem_fuzzer(fuzz_record_log)
 
 add_executable(record_log_seeds record_log_seeds.cc)
 target_link_libraries(record_log_seeds PRIVATE sabodem_server_lib)
-target_include_directories(record_log_seeds PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(record_log_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(record_log_seeds PRIVATE ${SABODEM_WARNINGS})
 
 # A dictionary of the case format's names, so that the mutator writes `"beam_levels":` in one

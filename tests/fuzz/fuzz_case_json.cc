@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene/case_builder.h"
-#include "engine/scene/case_settings.h"
-#include "server/case/case_mapping.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "sabodem/server/case/case_mapping.h"
 
 namespace {
 

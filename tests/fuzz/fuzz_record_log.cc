@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "server/store/record_log.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace {
 

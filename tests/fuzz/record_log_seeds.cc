@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "server/store/record_log.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace {
 

@@ -35,7 +35,7 @@ cmake --build "$work/consumer" > "$work/consumer-build.log"
 "$work/consumer/bounce"
 # and with pkg-config
 PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --exists sabodem
-c++ -O2 $(PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --cflags sabodem) \
+c++ -O2 -I"$src/tests/install/consumer" $(PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --cflags sabodem) \
   "$src/tests/install/consumer/bounce.cc" -o "$work/bounce-pc" \
   $(PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --libs sabodem)
 "$work/bounce-pc"

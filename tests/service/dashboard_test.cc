@@ -12,7 +12,7 @@
 #include <regex>
 #include <thread>
 
-#include "tests/support/service_fixture.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

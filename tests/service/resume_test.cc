@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/store/record_log.h"
-#include "tests/support/service_fixture.h"
+#include "sabodem/server/store/record_log.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

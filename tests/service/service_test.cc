@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "sabodem/v1/service.grpc.pb.h"
-#include "tests/support/service_fixture.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <set>
 
-#include "tests/support/service_fixture.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

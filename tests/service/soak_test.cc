@@ -9,7 +9,7 @@
 
 #include <random>
 
-#include "tests/support/service_fixture.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

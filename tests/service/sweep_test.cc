@@ -11,7 +11,7 @@
 #include <iterator>
 #include <set>
 
-#include "tests/support/service_fixture.h"
+#include "support/service_fixture.h"
 
 namespace sabodem::testing {
 namespace {

@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/scene/frame_builder.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/scene/frame_builder.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 

@@ -1,10 +1,10 @@
-#include "tests/support/chute_scene.h"
+#include "support/chute_scene.h"
 
 #include <fstream>
 #include <map>
 #include <sstream>
 
-#include "engine/core/random.h"
+#include "sabodem/engine/core/random.h"
 
 namespace sabodem::bench {
 

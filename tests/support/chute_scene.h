@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/result.h"
-#include "engine/world/world.h"
+#include "sabodem/engine/core/result.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem::bench {
 

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "engine/state/body_force_field.h"
-#include "engine/world/world.h"
+#include "sabodem/engine/state/body_force_field.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem::testing {
 

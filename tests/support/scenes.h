@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "engine/world/world.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem::testing {
 

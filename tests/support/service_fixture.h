@@ -18,7 +18,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "sabodem/v1/service.grpc.pb.h"
-#include "tests/support/server_process.h"
+#include "support/server_process.h"
 
 namespace sabodem::testing {
 

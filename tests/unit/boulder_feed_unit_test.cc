@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "engine/scene/boulder_feed.h"
-#include "engine/scene/case_builder.h"
+#include "sabodem/engine/scene/boulder_feed.h"
+#include "sabodem/engine/scene/case_builder.h"
 
 namespace sabodem::testing {
 namespace {

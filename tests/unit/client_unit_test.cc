@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "client/force_unit.h"
-#include "client/load_plot.h"
+#include "sabodem/client/force_unit.h"
+#include "sabodem/client/load_plot.h"
 
 namespace sabodem::cli {
 namespace {

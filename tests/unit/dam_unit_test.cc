@@ -1,8 +1,8 @@
 // The dam builder: element counts, geometry and validation of the default 1/40 model.
 #include <gtest/gtest.h>
 
-#include "engine/scene/dam_builder.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/scene/dam_builder.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "engine/observe/element_load.h"
-#include "engine/scene/frame_builder.h"
-#include "tests/support/relax.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/observe/element_load.h"
+#include "sabodem/engine/scene/frame_builder.h"
+#include "support/relax.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

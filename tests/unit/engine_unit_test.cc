@@ -5,10 +5,10 @@
 #include <cmath>
 #include <set>
 
-#include "engine/broad_phase/neighbour_grid.h"
-#include "engine/core/random.h"
-#include "engine/integrate/posture_matrix.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/broad_phase/neighbour_grid.h"
+#include "sabodem/engine/core/random.h"
+#include "sabodem/engine/integrate/posture_matrix.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

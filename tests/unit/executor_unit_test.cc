@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/executors/local_executor.h"
-#include "server/executors/slurm_executor.h"
-#include "server/executors/subprocess.h"
-#include "server/store/job_checkpoint.h"
+#include "sabodem/server/executors/local_executor.h"
+#include "sabodem/server/executors/slurm_executor.h"
+#include "sabodem/server/executors/subprocess.h"
+#include "sabodem/server/store/job_checkpoint.h"
 
 namespace sabodem::server {
 namespace {

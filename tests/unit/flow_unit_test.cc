@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "engine/flow/water_flow.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/flow/water_flow.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

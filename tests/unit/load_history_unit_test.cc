@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "engine/observe/load_history.h"
+#include "sabodem/engine/observe/load_history.h"
 
 namespace sabodem {
 namespace {

@@ -19,16 +19,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/scene/case_builder.h"
-#include "server/api/metrics_endpoint.h"
-#include "server/app/json_log_formatter.h"
-#include "server/case/case_mapping.h"
-#include "server/case/field_ranges.h"
-#include "server/case/proto_json.h"
-#include "server/jobs/ensemble_summary.h"
-#include "server/jobs/wall_time_model.h"
-#include "server/store/record_log.h"
-#include "tests/support/server_process.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/api/metrics_endpoint.h"
+#include "sabodem/server/app/json_log_formatter.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/case/field_ranges.h"
+#include "sabodem/server/case/proto_json.h"
+#include "sabodem/server/jobs/ensemble_summary.h"
+#include "sabodem/server/jobs/wall_time_model.h"
+#include "sabodem/server/store/record_log.h"
+#include "support/server_process.h"
 
 namespace sabodem::testing {
 namespace {

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "client/sweep_command.h"
-#include "client/sweep_results.h"
-#include "client/sweep_view.h"
+#include "sabodem/client/sweep_command.h"
+#include "sabodem/client/sweep_results.h"
+#include "sabodem/client/sweep_view.h"
 
 namespace sabodem::cli {
 namespace {

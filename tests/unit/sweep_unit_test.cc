@@ -3,7 +3,7 @@
 // named by the variation or by the point and its field.
 #include <gtest/gtest.h>
 
-#include "server/sweeps/sweep_points.h"
+#include "sabodem/server/sweeps/sweep_points.h"
 
 namespace sabodem::server {
 namespace {

@@ -20,10 +20,10 @@
 #include <thread>
 #include <vector>
 
-#include "engine/observe/load_history.h"
-#include "engine/scene/case_builder.h"
-#include "server/case/case_mapping.h"
-#include "server/store/record_log.h"
+#include "sabodem/engine/observe/load_history.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/server/case/case_mapping.h"
+#include "sabodem/server/store/record_log.h"
 
 namespace sabodem::testing {
 namespace {

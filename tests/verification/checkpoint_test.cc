@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/core/state_archive.h"
-#include "engine/scene/case_builder.h"
-#include "engine/world/world.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/engine/world/world.h"
 
 namespace sabodem::testing {
 namespace {

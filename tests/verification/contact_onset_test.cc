@@ -12,11 +12,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/core/random.h"
-#include "engine/scene/case_builder.h"
-#include "engine/scene/case_settings.h"
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/core/random.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "sabodem/engine/scene/case_settings.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

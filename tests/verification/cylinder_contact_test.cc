@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "tests/support/scenes.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

@@ -8,10 +8,10 @@
 #include <memory>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "engine/scene/dam_builder.h"
-#include "tests/support/closed_forms.h"
-#include "tests/support/relax.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/scene/dam_builder.h"
+#include "support/closed_forms.h"
+#include "support/relax.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

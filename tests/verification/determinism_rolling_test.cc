@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <cstring>
 
-#include "engine/core/random.h"
-#include "tests/support/chute_scene.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/core/random.h"
+#include "support/chute_scene.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {
@@ -81,7 +81,7 @@ TEST(RollingResistance, HoldsBelowThresholdAndDeceleratesAbove) {
 }  // namespace
 }  // namespace sabodem::testing
 
-#include "engine/scene/case_builder.h"
+#include "sabodem/engine/scene/case_builder.h"
 
 namespace sabodem::testing {
 namespace {

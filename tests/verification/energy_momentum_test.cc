@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <limits>
 
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

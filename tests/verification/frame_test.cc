@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "engine/scene/frame_builder.h"
-#include "tests/support/closed_forms.h"
-#include "tests/support/frame_dsm.h"
-#include "tests/support/relax.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/scene/frame_builder.h"
+#include "support/closed_forms.h"
+#include "support/frame_dsm.h"
+#include "support/relax.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

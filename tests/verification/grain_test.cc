@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/core/random.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/core/random.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

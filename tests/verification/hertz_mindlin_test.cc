@@ -17,9 +17,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/contact/hertz_mindlin.h"
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/contact/hertz_mindlin.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

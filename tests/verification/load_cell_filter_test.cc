@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/observe/load_cell_filter.h"
+#include "sabodem/engine/observe/load_cell_filter.h"
 
 namespace sabodem {
 namespace {

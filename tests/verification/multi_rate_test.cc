@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/scene/dam_builder.h"
-#include "engine/scene/frame_builder.h"
-#include "tests/support/bouncing_cage.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/scene/dam_builder.h"
+#include "sabodem/engine/scene/frame_builder.h"
+#include "support/bouncing_cage.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

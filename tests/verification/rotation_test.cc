@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "tests/support/scenes.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

@@ -9,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "engine/core/random.h"
-#include "tests/support/closed_forms.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/core/random.h"
+#include "support/closed_forms.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

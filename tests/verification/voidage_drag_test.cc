@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "engine/core/state_archive.h"
-#include "engine/flow/water_flow.h"
-#include "engine/scene/case_builder.h"
-#include "tests/support/scenes.h"
+#include "sabodem/engine/core/state_archive.h"
+#include "sabodem/engine/flow/water_flow.h"
+#include "sabodem/engine/scene/case_builder.h"
+#include "support/scenes.h"
 
 namespace sabodem::testing {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "tests/support/bouncing_cage.h"
+#include "support/bouncing_cage.h"
 
 namespace sabodem::testing {
 namespace {

@@ -580,8 +580,12 @@ int main(int argc, char** argv) {
   view_cmd->add_option("dir", view_dir, "results folder (holds snapshots.pvd)")->required();
   std::string topic;
   bool man_sections = false;
+  bool schema_markdown = false;
   auto* schema_cmd = app.add_subcommand(
       "schema", "print the JSON Schema of a case file (for editors and linters)");
+  schema_cmd->add_flag("--markdown", schema_markdown,
+                       "print the field reference instead: every field's type, unit, default, "
+                       "range and meaning (docs/case-reference.md)");
   auto* help_cmd =
       app.add_subcommand("help", "sabodem help [TOPIC | COMMAND]: topics or a command's help");
   help_cmd->add_option("topic", topic, "a topic (sabodem help lists them) or a command");
@@ -595,7 +599,10 @@ int main(int argc, char** argv) {
   }
   if (*help_cmd) return cmd_help(app, topic, man_sections);
   if (*schema_cmd) {
-    std::fputs(server::case_json_schema().c_str(), stdout);
+    std::fputs(
+        (schema_markdown ? server::case_field_reference_markdown() : server::case_json_schema())
+            .c_str(),
+        stdout);
     return kOk;
   }
   if (*view_cmd) {  // local files only: no server

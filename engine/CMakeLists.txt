@@ -14,8 +14,8 @@ add_library(sabodem_engine
   world/sub_cycler.cc
   broad_phase/neighbour_grid.cc
   narrow_phase/joint_table.cc
-  contact/contact_params.cc
   contact/contact_law_table.cc
+  contact/pair_contact.cc
   contact/hertz_mindlin.cc
   contact/linear_spring_dashpot.cc
   contact/contact_cache.cc

@@ -22,6 +22,7 @@ add_library(sabodem_server_lib
   # layers, lowest first (docs/architecture.md, "server/"; tools/check_layers.py)
   case/proto_json.cc
   case/violation.cc
+  case/case_fields.cc
   case/field_ranges.cc
   case/case_mapping.cc
   case/case_schema.cc

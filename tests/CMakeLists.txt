@@ -61,6 +61,7 @@ target_compile_options(bench_engine PRIVATE ${SABODEM_WARNINGS})
 if(SABODEM_BUILD_SERVER)
   sabodem_test(server_unit unit
     SOURCES unit/server_unit_test.cc unit/sweep_unit_test.cc unit/executor_unit_test.cc
+      unit/case_fields_unit_test.cc
     LIBS sabodem_server_lib)
   target_compile_definitions(server_unit PRIVATE SABODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   sabodem_test(client_unit unit SOURCES unit/client_unit_test.cc unit/sweep_client_unit_test.cc
@@ -202,10 +203,14 @@ if(SABODEM_BUILD_SERVER)
   set_tests_properties(install.kubernetes_manifests_validate PROPERTIES LABELS install TIMEOUT 300)
 endif()
 
-# docs/case-reference.md is generated from case.proto (tools/case_reference.py): it must be current
-add_test(NAME docs.case_reference_is_current
-  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/case_reference.py --check)
-set_tests_properties(docs.case_reference_is_current PROPERTIES LABELS unit TIMEOUT 60)
+# docs/case-reference.md is what `sabodem schema --markdown` prints from the field table: it must
+# be current (to renew it: sabodem schema --markdown > docs/case-reference.md)
+if(SABODEM_BUILD_SERVER)
+  add_test(NAME docs.case_reference_is_current
+    COMMAND sh -c "\"$1\" schema --markdown | diff -u \"$2\" - && echo current"
+      sh $<TARGET_FILE:sabodem> ${PROJECT_SOURCE_DIR}/docs/case-reference.md)
+  set_tests_properties(docs.case_reference_is_current PROPERTIES LABELS unit TIMEOUT 60)
+endif()
 
 # The layers of docs/architecture.md hold in the code (tools/check_layers.py: no include against
 # the declared order, no cycle between modules), and the check fails on each kind of bad include

@@ -14,9 +14,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "sabodem/engine/contact/contact_law.h"
-#include "sabodem/engine/contact/hertz_mindlin.h"
-#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/contact_laws.h"
 #include "sabodem/engine/core/math.h"
 #include "sabodem/engine/core/state_archive.h"
 #include "sabodem/engine/state/body_store.h"

@@ -1,14 +1,23 @@
 // The contact law as an extension point. The pair loops (contact_solver), the contact cache, the
-// time step and the energy budget are templates over a law type; nothing outside a law's own
-// file pair knows its formulas. A law is a struct with:
+// time step, the energy budget, the checkpoints and the case mapping are templates over a law
+// type; nothing outside a law's own file pair knows its formulas or its parameters. A law is a
+// struct with:
 //
-//   using Params = ...;          // what a case gives per material pair (validated by the mapping)
+//   static constexpr const char* kName = "...";  // its name in case files (ContactLaw.law)
+//   struct Inputs {...};         // what a case gives per material pair, with the defaults
+//   static std::span<const LawField<Inputs>> fields();  // each input: its case field, unit,
+//                                // range, meaning (the case mapping, the range checks, the
+//                                // schema and the field reference read them)
+//   static std::vector<Error> check(const Inputs&, const LawContext&, const std::string& prefix);
+//                                // what the ranges cannot say (relations, derived values)
+//   using Params = ...;          // the pair's constants the kernels read (from the inputs)
+//   static Params params(const Inputs&, const LawContext&);
 //   struct History {...};        // per-pair state carried from step to step; value-initialised =
 //                                // a fresh contact; `flipped()` = the same state seen from the
 //                                // other body (pairs may come back in the other order)
 //   struct Coefficients {...};   // per-pair constants set at each neighbour rebuild (dashpots
 //                                // from the pair's masses), so a step does no square roots for
-//                                them
+//                                // them
 //   static Coefficients coefficients(const Params&, const PairInertia&);
 //   static ContactResponse respond(const Params&, const Coefficients&, const ContactKinematics&,
 //                                  double dt, History&);        // force, updates the history
@@ -16,17 +25,22 @@
 //                                const History&);               // stored now [J]
 //   static CriticalStep critical_step(const Params&, const PairInertia&);  // its stiffest mode
 //
-// A second law is one new file pair plus its case message: add it to ContactLaws below and to the
-// params variant of ContactLawTable; the loops, the cache and the time step pick it up. Pairs are
-// bucketed by law at each rebuild, so every loop runs one law's kernel with no per-pair dispatch.
+// A new law is its file pair and one line in contact_laws.h (docs/contact-law.md, "How to add a
+// law"). Pairs are bucketed by law at each rebuild, so every loop runs one law's kernel with no
+// per-pair dispatch.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <tuple>
+#include <span>
+#include <string>
+#include <vector>
 
+#include "sabodem/engine/contact/contact_onset.h"
+#include "sabodem/engine/core/field_range.h"
 #include "sabodem/engine/core/math.h"
+#include "sabodem/engine/core/result.h"
 #include "sabodem/engine/core/stability.h"
 
 namespace sabodem {
@@ -88,23 +102,41 @@ inline double slip_and_roll_critical_step(double k_s, double c_s, double k_r, do
   return central_difference_critical_step(k, damping);
 }
 
-class LinearSpringDashpot;  // engine/contact/linear_spring_dashpot.h
-class HertzMindlin;         // engine/contact/hertz_mindlin.h
+// What a law reads of the rest of the case besides its own inputs.
+struct LawContext {
+  ContactOnset onset = ContactOnset::kStep;  // numerics.contact_onset
+};
 
-// Every law the engine knows, in the order of the params variant's alternatives.
-using ContactLaws = std::tuple<LinearSpringDashpot, HertzMindlin>;
-constexpr std::size_t kLawCount = std::tuple_size_v<ContactLaws>;
-template <std::size_t I>
-using LawAt = std::tuple_element_t<I, ContactLaws>;
+// One input of a law as a case states it: the ContactLaw field it is read from, its unit, the
+// range the law holds it to, one line of meaning, and where it sits in the law's Inputs. `absent`
+// is the value that stands for "not given" (the other body's modulus: the boulder's): it is
+// outside the range, never checked, and never written back into a case.
+template <class Inputs>
+struct LawField {
+  const char* name;  // "normal_stiffness_n_per_m"
+  const char* unit;  // "N/m"; "1" for a pure number
+  FieldRange range;
+  const char* doc;
+  double Inputs::*member;
+  double absent = std::numeric_limits<double>::quiet_NaN();
+  const char* rule = nullptr;  // said instead of the range's words when it fails
+  bool is_absent(double v) const { return !std::isnan(absent) && v == absent; }
+};
 
-// Calls f(std::integral_constant<std::size_t, I>{}) for every law index I, in order.
-template <class F, std::size_t... I>
-void for_each_law_index(F&& f, std::index_sequence<I...>) {
-  (f(std::integral_constant<std::size_t, I>{}), ...);
-}
-template <class F>
-void for_each_law_index(F&& f) {
-  for_each_law_index(f, std::make_index_sequence<kLawCount>{});
+// Every input of law L outside its range, each named prefix + its field, then (when the ranges
+// hold) what the law's own check finds: all problems, not the first.
+template <class L>
+std::vector<Error> check_law_inputs(const typename L::Inputs& in, const LawContext& ctx,
+                                    const std::string& prefix) {
+  std::vector<Error> out;
+  for (const auto& f : L::fields()) {
+    const double v = in.*f.member;
+    if (f.is_absent(v) || f.range.contains(v)) continue;
+    out.push_back(Error::invalid(prefix + f.name, std::string(f.rule ? f.rule : f.range.rule()) +
+                                                      ", got " + FieldRange::number(v)));
+  }
+  if (out.empty()) out = L::check(in, ctx, prefix);
+  return out;
 }
 
 }  // namespace sabodem

@@ -7,16 +7,9 @@
 #include <variant>
 #include <vector>
 
-#include "sabodem/engine/contact/contact_law.h"
-#include "sabodem/engine/contact/hertz_mindlin.h"
-#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/contact_laws.h"
 
 namespace sabodem {
-
-// One alternative per law of ContactLaws, in the same order.
-using ContactModel = std::variant<LinearSpringDashpot::Params, HertzMindlin::Params>;
-static_assert(std::variant_size_v<ContactModel> == kLawCount,
-              "ContactModel needs one alternative per law in ContactLaws");
 
 class ContactLawTable {
  public:
@@ -31,7 +24,7 @@ class ContactLawTable {
   std::size_t law_index(int a, int b) const { return model(a, b).index(); }
   template <class Law>
   const typename Law::Params& params(std::uint16_t slot) const {
-    return std::get<typename Law::Params>(table_[slot]);
+    return std::get<sabodem::law_index<Law>()>(table_[slot]);
   }
   std::size_t slots() const { return table_.size(); }
 

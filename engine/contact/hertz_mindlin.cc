@@ -117,6 +117,69 @@ double hertz_damping_beta(double restitution) {
   return beta;
 }
 
+std::span<const LawField<HertzMindlinInputs>> HertzMindlin::fields() {
+  using I = HertzMindlinInputs;
+  static const LawField<I> kFields[] = {
+      {"youngs_modulus_pa", "Pa", FieldRange::closed(1e4, 1e13), "the boulder's Young's modulus E",
+       &I::youngs_modulus_pa},
+      {"poisson_ratio", "1", FieldRange::above(-1, 0.5), "the boulder's Poisson's ratio nu",
+       &I::poisson_ratio},
+      {"other_youngs_modulus_pa", "Pa", FieldRange::closed(1e4, 1e13),
+       "the other body's Young's modulus (the other boulder, the flume or the dam); absent: the "
+       "boulder's",
+       &I::other_youngs_modulus_pa, 0.0},
+      {"other_poisson_ratio", "1", FieldRange::above(-1, 0.5),
+       "the other body's Poisson's ratio; absent: the boulder's", &I::other_poisson_ratio, -2.0},
+      {"restitution", "1", FieldRange::closed(1e-3, 1),
+       "coefficient of restitution e of a normal impact (the dashpot is set to give it)",
+       &I::restitution},
+      {"reference_speed_m_per_s", "m/s", FieldRange::above(0, 1e3),
+       "the closing speed the automatic step is set for (a Hertz contact stiffens as v^(1/5))",
+       &I::reference_speed_m_per_s},
+      {"friction", "1", FieldRange::closed(0, 10), "Coulomb friction mu: |F_s| <= mu F_n",
+       &I::friction},
+      {"cohesion_n", "N", FieldRange::closed(0, 0), "none: the law has no cohesion", &I::cohesion_n,
+       std::numeric_limits<double>::quiet_NaN(),
+       "must be 0 with law HERTZ_MINDLIN (the law has no cohesion)"},
+      {"rolling_friction", "1", FieldRange::closed(0, 10),
+       "rolling resistance mu_r (the linear law's EPSD model): |M_r| <= mu_r R_eff F_n; 0 is off",
+       &I::rolling_friction},
+      {"rolling_stiffness_factor", "1", FieldRange::above(0, 1e3),
+       "rolling spring k_r = this S_t R_eff^2", &I::rolling_stiffness_factor},
+      {"rolling_damping_ratio", "1", FieldRange::closed(0, 10),
+       "rolling dashpot's ratio eta_r: c_r = 2 eta_r sqrt(I_eff k_r)", &I::rolling_damping_ratio},
+  };
+  return kFields;
+}
+
+HertzMindlinParams HertzMindlin::params(const Inputs& in, const LawContext&) {
+  const double e_b =
+      in.other_youngs_modulus_pa > 0.0 ? in.other_youngs_modulus_pa : in.youngs_modulus_pa;
+  const double nu_b = in.other_poisson_ratio > -1.0 ? in.other_poisson_ratio : in.poisson_ratio;
+  HertzMindlinParams p;
+  p.effective_modulus = hertz_effective_modulus(in.youngs_modulus_pa, in.poisson_ratio, e_b, nu_b);
+  p.effective_shear_modulus =
+      mindlin_effective_shear_modulus(in.youngs_modulus_pa, in.poisson_ratio, e_b, nu_b);
+  p.set_restitution(in.restitution);
+  p.friction = in.friction;
+  p.rolling_friction = in.rolling_friction;
+  p.rolling_stiffness_factor = in.rolling_stiffness_factor;
+  p.rolling_damping_ratio = in.rolling_damping_ratio;
+  p.reference_speed = in.reference_speed_m_per_s;
+  return p;
+}
+
+std::vector<Error> HertzMindlin::check(const Inputs& in, const LawContext& ctx,
+                                       const std::string& prefix) {
+  std::vector<Error> out;
+  if (ctx.onset != ContactOnset::kStep)
+    out.push_back(Error::invalid("numerics.contact_onset",
+                                 "must be STEP when a pair uses HERTZ_MINDLIN (" + prefix +
+                                     "law): EXACT is the linear law's scheme"));
+  if (Status s = params(in, ctx).validate(prefix); !s) out.push_back(s.error());
+  return out;
+}
+
 void HertzMindlinParams::set_restitution(double e) {
   restitution = e;
   damping_beta = e > 0.0 && e <= 1.0 ? hertz_damping_beta(e) : 0.0;

@@ -62,9 +62,37 @@ double hertz_law_restitution(double beta);
 // asked).
 double hertz_damping_beta(double restitution);
 
+// What a case gives for a Hertz-Mindlin pair: the two bodies' moduli (the first body is the
+// boulder; the other is the other boulder, the flume or the dam), the restitution, friction and
+// rolling resistance (as the linear law's), and the speed the time step is set for.
+struct HertzMindlinInputs {
+  double youngs_modulus_pa = 5.0e10;  // granite-like gravel
+  double poisson_ratio = 0.25;
+  double other_youngs_modulus_pa = 0.0;  // 0: the boulder's
+  double other_poisson_ratio = -2.0;     // -2: the boulder's
+  double restitution = 0.5;
+  double reference_speed_m_per_s = 5.0;
+  double friction = 0.466;
+  double cohesion_n = 0.0;  // the law has none: only 0 is accepted (a case's `all` may set it)
+  double rolling_friction = 0.0;
+  double rolling_stiffness_factor = 1.0;
+  double rolling_damping_ratio = 0.0;
+};
+
 class HertzMindlin {
  public:
+  static constexpr const char* kName = "HERTZ_MINDLIN";
+  static constexpr const char* kDoc =
+      "Hertz's normal force and Mindlin's no-slip tangential stiffness from the two bodies' "
+      "moduli, a dashpot that gives `restitution`, Coulomb friction, optional rolling resistance";
+  using Inputs = HertzMindlinInputs;
   using Params = HertzMindlinParams;
+  static std::span<const LawField<Inputs>> fields();
+  // the pair's moduli give finite E* and G*, the restitution a dashpot, the onset is STEP
+  static std::vector<Error> check(const Inputs& in, const LawContext& ctx,
+                                  const std::string& prefix);
+  // E* and G* of the two bodies, the dashpot that gives the restitution (hertz_damping_beta)
+  static Params params(const Inputs& in, const LawContext& ctx);
 
   struct History {
     Vec3 shear = Vec3::Zero();  // tangential displacement xi [m]

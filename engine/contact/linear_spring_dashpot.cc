@@ -7,6 +7,56 @@
 
 namespace sabodem {
 
+Status ContactParams::validate(const std::string& prefix) const {
+  const std::vector<Error> errors =
+      check_law_inputs<LinearSpringDashpot>(*this, LawContext{onset}, prefix);
+  if (errors.empty()) return {};
+  return errors.front();
+}
+
+ContactParams paper_contact_law() {
+  ContactParams p;
+  p.normal_stiffness = 1.0e6;
+  p.tangential_stiffness = 3.5e5;
+  p.normal_damping_ratio = 0.8;
+  p.tangential_damping_ratio = 0.8;
+  p.friction = 0.466;
+  p.cohesion = 0.0;
+  return p;
+}
+
+// The paper's Table 1 names the first six; the ranges are physical, wide enough for any flume or
+// prototype (a spring stiffer than 1e12 N/m would need a step below 1e-9 s for a 30 mm boulder).
+std::span<const LawField<ContactParams>> LinearSpringDashpot::fields() {
+  using P = ContactParams;
+  static const LawField<P> kFields[] = {
+      {"normal_stiffness_n_per_m", "N/m", FieldRange::above(0, 1e12), "normal spring K_n",
+       &P::normal_stiffness},
+      {"tangential_stiffness_n_per_m", "N/m", FieldRange::closed(0, 1e12), "tangential spring K_s",
+       &P::tangential_stiffness},
+      {"damping_ratio", "1", FieldRange::closed(0, 10),
+       "normal dashpot's ratio h: c_n = 2 h sqrt(m_eff K_n)", &P::normal_damping_ratio},
+      {"damping_rate_per_s", "1/s", FieldRange::closed(0, 1e9),
+       "normal dashpot's mass-proportional part gamma_n: c_n += gamma_n m_eff (the peer codes' "
+       "form)",
+       &P::normal_damping_rate},
+      {"tangential_damping_ratio", "1", FieldRange::closed(0, 10),
+       "tangential dashpot's ratio h_s: c_s = 2 h_s sqrt(m_eff K_s)", &P::tangential_damping_ratio},
+      {"friction", "1", FieldRange::closed(0, 10),
+       "Coulomb friction tan(phi): |F_s| <= C + tan(phi) F_n", &P::friction},
+      {"cohesion_n", "N", FieldRange::closed(0, 1e9), "cohesion C of the Coulomb cap",
+       &P::cohesion},
+      {"rolling_friction", "1", FieldRange::closed(0, 10),
+       "rolling resistance mu_r (EPSD, Ai et al. 2011): |M_r| <= mu_r R_eff F_n; 0 is off",
+       &P::rolling_friction},
+      {"rolling_stiffness_factor", "1", FieldRange::above(0, 1e3),
+       "rolling spring k_r = this K_s R_eff^2", &P::rolling_stiffness_factor},
+      {"rolling_damping_ratio", "1", FieldRange::closed(0, 10),
+       "rolling dashpot's ratio eta_r: c_r = 2 eta_r sqrt(I_eff k_r)", &P::rolling_damping_ratio},
+  };
+  return kFields;
+}
+
 CriticalStep LinearSpringDashpot::critical_step(const Params& p, const PairInertia& m) {
   CriticalStep out;
   const double wn = std::sqrt(p.normal_stiffness * m.inv_mass_sum);

@@ -25,13 +25,61 @@
 #include <cstdint>
 
 #include "sabodem/engine/contact/contact_law.h"
-#include "sabodem/engine/contact/contact_params.h"
+#include "sabodem/engine/contact/contact_onset.h"
+#include "sabodem/engine/core/result.h"
 
 namespace sabodem {
 
+// The law's parameters between two materials. Values are per material pair (not mixed from
+// per-material values), because the reference paper and the peer codes state them per pair;
+// ContactLawTable holds them.
+struct ContactParams {
+  double normal_stiffness = 1.0e6;      // K_n [N/m] (paper Table 1)
+  double tangential_stiffness = 3.5e5;  // K_s [N/m] (paper Table 1)
+  // Normal dashpot c_n = 2 h sqrt(m_eff K_n) + gamma_n m_eff. The paper's form is the damping
+  // ratio h; gamma_n is the mass-proportional form LAMMPS/LIGGGHTS/YADE use (peer benchmark).
+  double normal_damping_ratio = 0.8;      // h (paper Table 1)
+  double normal_damping_rate = 0.0;       // gamma_n [1/s]
+  double tangential_damping_ratio = 0.0;  // c_s = 2 h_s sqrt(m_eff K_s)
+  double friction = 0.466;                // tan(phi) (paper Table 1: phi = 25 deg)
+  double cohesion = 0.0;                  // C [N]: |F_s| <= C + tan(phi) F_n (paper Table 1)
+  // Rolling resistance, elastic-plastic spring-dashpot model ("type C" of Ai, Chen, Rotter & Ooi,
+  // Powder Technology 206 (2011) 269-282): k_r = rolling_stiffness_factor * K_s * R_eff^2,
+  // |M_r| <= mu_r R_eff F_n. mu_r = 0 switches it off (and skips its cost).
+  double rolling_friction = 0.0;          // mu_r [-]
+  double rolling_stiffness_factor = 1.0;  // [-]
+  double rolling_damping_ratio = 0.0;     // eta_r [-], c_r = 2 eta_r sqrt(I_eff k_r)
+  // The normal force's time discretisation (a numerical choice, not a material property; a case
+  // sets it for every pair with numerics.contact_onset).
+  ContactOnset onset = ContactOnset::kStep;
+
+  // Returns the first bad field ("normal_stiffness: must be > 0, got -1"), with `prefix`
+  // prepended to the field path.
+  Status validate(const std::string& prefix) const;
+};
+
+// The reference paper's Table 1 law: K_n 1e6 N/m, K_s 3.5e5 N/m, h 0.8 (normal and tangential
+// dashpots alike, as in the DEM family the paper belongs to), tan(phi) 0.466, C = 0.
+ContactParams paper_contact_law();
+
 class LinearSpringDashpot {
  public:
+  static constexpr const char* kName = "LINEAR_SPRING_DASHPOT";
+  static constexpr const char* kDoc =
+      "the paper's (Table 1): linear springs K_n and K_s, dashpots, Coulomb friction with "
+      "cohesion, optional rolling resistance";
+  // A case gives the parameters the kernels read; the onset comes from the numerics.
+  using Inputs = ContactParams;
   using Params = ContactParams;
+  static std::span<const LawField<Inputs>> fields();
+  static std::vector<Error> check(const Inputs&, const LawContext&, const std::string&) {
+    return {};  // every input stands alone
+  }
+  static Params params(const Inputs& in, const LawContext& ctx) {
+    Params p = in;
+    p.onset = ctx.onset;
+    return p;
+  }
 
   struct History {
     Vec3 shear = Vec3::Zero();  // tangential spring stretch xi [m]

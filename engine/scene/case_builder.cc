@@ -4,7 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "sabodem/engine/contact/hertz_mindlin.h"
 #include "sabodem/engine/core/random.h"
 #include "sabodem/engine/scene/boulder_feed.h"
 
@@ -51,26 +50,6 @@ struct PileLayout {
 int count_of(double x) {
   if (!(x > 0.0)) return 0;
   return x >= 2147483647.0 ? 2147483647 : static_cast<int>(std::floor(x));
-}
-
-// A pair's Hertz-Mindlin parameters from the case: the two bodies' moduli, the restitution, and
-// the friction and rolling resistance of the pair's (linear) contact settings.
-HertzMindlinParams hertz_mindlin_params(const ContactParams& linear, const PairLaw& law) {
-  const double e_b =
-      law.other_youngs_modulus_pa > 0.0 ? law.other_youngs_modulus_pa : law.youngs_modulus_pa;
-  const double nu_b = law.other_poisson_ratio > -1.0 ? law.other_poisson_ratio : law.poisson_ratio;
-  HertzMindlinParams p;
-  p.effective_modulus =
-      hertz_effective_modulus(law.youngs_modulus_pa, law.poisson_ratio, e_b, nu_b);
-  p.effective_shear_modulus =
-      mindlin_effective_shear_modulus(law.youngs_modulus_pa, law.poisson_ratio, e_b, nu_b);
-  p.set_restitution(law.restitution);
-  p.friction = linear.friction;
-  p.rolling_friction = linear.rolling_friction;
-  p.rolling_stiffness_factor = linear.rolling_stiffness_factor;
-  p.rolling_damping_ratio = linear.rolling_damping_ratio;
-  p.reference_speed = law.reference_speed_m_per_s;
-  return p;
 }
 
 PileLayout pile_layout(const CaseSettings& c) {
@@ -231,37 +210,12 @@ std::vector<Error> validate_case(const CaseSettings& c) {
                num(c.dam.upstream_face_x_m) + " m)",
            c.flow.trapping_length_m);
 
-  v.add(c.contact.boulder_boulder.validate("contact.boulder_boulder."));
-  v.add(c.contact.boulder_wall.validate("contact.boulder_wall."));
-  v.add(c.contact.boulder_dam.validate("contact.boulder_dam."));
-  for (auto [name, linear, law] :
-       {std::tuple{"contact.boulder_boulder.", &c.contact.boulder_boulder,
-                   &c.contact.boulder_boulder_law},
-        std::tuple{"contact.boulder_wall.", &c.contact.boulder_wall, &c.contact.boulder_wall_law},
-        std::tuple{"contact.boulder_dam.", &c.contact.boulder_dam, &c.contact.boulder_dam_law}}) {
-    if (law->law != ContactLawKind::kHertzMindlin) continue;
-    const std::string prefix = name;
-    v.need(linear->cohesion == 0.0, prefix + "cohesion_n",
-           "must be 0 with law HERTZ_MINDLIN (the law has no cohesion)", linear->cohesion);
-    if (c.numerics.contact_onset != ContactOnset::kStep)
-      v.errors.push_back(Error::invalid("numerics.contact_onset",
-                                        "must be STEP when a pair uses HERTZ_MINDLIN (" + prefix +
-                                            "law): EXACT is the linear "
-                                            "law's scheme"));
-    v.need(law->poisson_ratio > -1.0 && law->poisson_ratio <= 0.5, prefix + "poisson_ratio",
-           "must be in (-1, 0.5]", law->poisson_ratio);
-    v.need(law->youngs_modulus_pa > 0.0, prefix + "youngs_modulus_pa", "must be > 0",
-           law->youngs_modulus_pa);
-    // 0 and -2 are "absent: the boulder's" (PairLaw)
-    v.need(law->other_youngs_modulus_pa == 0.0 ||
-               (law->other_youngs_modulus_pa > 0.0 && std::isfinite(law->other_youngs_modulus_pa)),
-           prefix + "other_youngs_modulus_pa", "must be > 0 and finite",
-           law->other_youngs_modulus_pa);
-    v.need(law->other_poisson_ratio == -2.0 ||
-               (law->other_poisson_ratio > -1.0 && law->other_poisson_ratio <= 0.5),
-           prefix + "other_poisson_ratio", "must be in (-1, 0.5]", law->other_poisson_ratio);
-    v.add(hertz_mindlin_params(*linear, *law).validate(prefix));
-  }
+  // each pair's law holds its own inputs (its ranges, then what they must satisfy together)
+  const LawContext law_context{c.numerics.contact_onset};
+  for (auto [prefix, pair] : {std::pair{"contact.boulder_boulder.", &c.contact.boulder_boulder},
+                              std::pair{"contact.boulder_wall.", &c.contact.boulder_wall},
+                              std::pair{"contact.boulder_dam.", &c.contact.boulder_dam}})
+    for (const Error& e : pair->check(law_context, prefix)) v.errors.push_back(e);
 
   const NumericsSettings& n = c.numerics;
   v.need(n.time_step_s >= 0.0 && n.time_step_s < 1.0, "numerics.time_step_s",
@@ -399,15 +353,10 @@ Result<Scene> build_case(const CaseSettings& c) {
   ws.domain.hi = Vec3(f.length_m, 0.5 * f.width_m + 0.05, f.wall_height_m + 1.0);
 
   // the normal force's time discretisation is a numerical choice: every pair takes the case's
-  const auto model = [&](ContactParams p, const PairLaw& law) -> ContactModel {
-    if (law.law == ContactLawKind::kHertzMindlin) return hertz_mindlin_params(p, law);
-    p.onset = c.numerics.contact_onset;
-    return p;
-  };
-  ContactLawTable laws(3, model(c.contact.boulder_boulder, c.contact.boulder_boulder_law));
-  laws.set(kBoulderMaterial, kWallMaterial,
-           model(c.contact.boulder_wall, c.contact.boulder_wall_law));
-  laws.set(kBoulderMaterial, kDamMaterial, model(c.contact.boulder_dam, c.contact.boulder_dam_law));
+  const LawContext law_context{c.numerics.contact_onset};
+  ContactLawTable laws(3, c.contact.boulder_boulder.model(law_context));
+  laws.set(kBoulderMaterial, kWallMaterial, c.contact.boulder_wall.model(law_context));
+  laws.set(kBoulderMaterial, kDamMaterial, c.contact.boulder_dam.model(law_context));
 
   Scene scene;
   scene.world = std::make_unique<World>(ws, laws);

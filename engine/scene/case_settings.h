@@ -8,7 +8,8 @@
 #include <string>
 
 #include "sabodem/engine/bonds/grain_bonds.h"
-#include "sabodem/engine/contact/contact_params.h"
+#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/pair_contact.h"
 #include "sabodem/engine/flow/water_flow.h"
 #include "sabodem/engine/integrate/integrator.h"
 #include "sabodem/engine/observe/load_history.h"
@@ -45,27 +46,12 @@ struct BoulderSettings {
   bool fed() const { return supply_duration_s > 0.0; }
 };
 
-// Which law a pair of materials uses, and Hertz-Mindlin's data (case contact.*.law).
-enum class ContactLawKind : std::uint8_t { kLinearSpringDashpot = 0, kHertzMindlin = 1 };
-struct PairLaw {
-  ContactLawKind law = ContactLawKind::kLinearSpringDashpot;
-  // Hertz-Mindlin only: the boulder's modulus and Poisson's ratio, the other body's (0 and -2:
-  // the boulder's), the restitution of a normal impact, the speed the step is set for. Friction
-  // and rolling resistance are the pair's ContactParams'.
-  double youngs_modulus_pa = 5.0e10;
-  double poisson_ratio = 0.25;
-  double other_youngs_modulus_pa = 0.0;
-  double other_poisson_ratio = -2.0;
-  double restitution = 0.5;
-  double reference_speed_m_per_s = 5.0;
-};
-
-// Contact laws for the three pairs a flume case has (paper Table 1 for all three by default).
+// Contact laws for the three pairs a flume case has: the paper's Table 1 law for all three by
+// default. Each pair holds every law's inputs and which law it uses (contact/pair_contact.h).
 struct ContactSettings {
-  ContactParams boulder_boulder = paper_contact_law();
-  ContactParams boulder_wall = paper_contact_law();
-  ContactParams boulder_dam = paper_contact_law();
-  PairLaw boulder_boulder_law, boulder_wall_law, boulder_dam_law;
+  PairContact boulder_boulder{paper_contact_law()};
+  PairContact boulder_wall{paper_contact_law()};
+  PairContact boulder_dam{paper_contact_law()};
 };
 
 struct NumericsSettings {
@@ -81,7 +67,7 @@ struct NumericsSettings {
   bool multi_rate = true;             // the frame on its own inner step (world/sub_cycler.h)
   int inner_steps = 0;                // 0: automatic
   // The contact normal force's time discretisation for every material pair (ContactOnset,
-  // contact_params.h): kStep as before; kExact resolves touch and release inside the step.
+  // contact_onset.h): kStep as before; kExact resolves touch and release inside the step.
   ContactOnset contact_onset = ContactOnset::kStep;
 };
 
@@ -126,6 +112,9 @@ struct CaseSettings {
   OutputSettings output;
   DesignSettings design;
   SummaryWindows figures;  // when the summary reads its figures (the paper's 1, 3, 5 s)
+  // ensemble.members: how many seeds the server runs the case with (seed, seed + 1, ...); a
+  // world runs one
+  int ensemble_members = 1;
   double gravity_mps2 = 9.81;
   // resource limits the server applies (0: none)
   std::size_t max_elements = 0;

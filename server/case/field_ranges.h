@@ -1,7 +1,7 @@
 // The first gate a case passes: every field that is present is checked on its own, at its own
 // path, before any field is combined with another. Numbers must be finite and inside a physical
-// range (a table that names every numeric field of sabodem.v1.Case: a field added to the proto
-// without a range fails a unit test), enums must be known values, strings bounded, and a binary
+// range (the field table's, case_fields.h: a field added to the proto without a row fails a unit
+// test), enums must be known values, strings bounded, and a binary
 // message may carry no field this server does not know. Only a case that passes reaches the
 // relational checks (a dam that fits the flume, a step below the stability limit), so those never
 // report a NaN or a 1e300 under some other field's name.
@@ -15,17 +15,6 @@
 #include "sabodem/server/case/violation.h"
 
 namespace sabodem::server {
-
-struct FieldRange {
-  const char* field;  // full proto name: "sabodem.v1.Flume.length_m"
-  double lo, hi;
-  bool lo_open, hi_open;  // (lo, ...] when lo_open
-};
-
-// Every numeric field's range, in proto order.
-const std::vector<FieldRange>& field_ranges();
-// The range of one field (nullptr: none; a unit test keeps that from happening for numbers).
-const FieldRange* find_range(const std::string& full_name);
 
 // Appends one violation per bad field of `m`, with its path ("dam.material.youngs_modulus_pa").
 void check_fields(const google::protobuf::Message& m, std::vector<Violation>* out);

@@ -2,8 +2,7 @@
 
 #include <cstring>
 
-#include "sabodem/engine/contact/hertz_mindlin.h"
-#include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/contact_laws.h"
 #include "sabodem/engine/core/state_archive.h"
 #include "sabodem/engine/core/version.h"
 #include "sabodem/server/store/record_log.h"

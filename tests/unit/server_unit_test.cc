@@ -22,6 +22,7 @@
 #include "sabodem/engine/scene/case_builder.h"
 #include "sabodem/server/api/metrics_endpoint.h"
 #include "sabodem/server/app/json_log_formatter.h"
+#include "sabodem/server/case/case_fields.h"
 #include "sabodem/server/case/case_mapping.h"
 #include "sabodem/server/case/field_ranges.h"
 #include "sabodem/server/case/proto_json.h"
@@ -246,7 +247,7 @@ TEST(CaseMapping, AbsentFieldsTakeDefaultsPresentZerosStay) {
   std::vector<server::Violation> v;
   const CaseSettings s = server::to_settings(*c, &v);
   EXPECT_TRUE(v.empty());
-  EXPECT_EQ(s.contact.boulder_boulder.friction, 0.0);  // a present 0 is a 0
+  EXPECT_EQ(s.contact.boulder_boulder.of<LinearSpringDashpot>().friction, 0.0);  // a present 0
   EXPECT_EQ(s.flume.slope_deg, 0.0);
   EXPECT_EQ(s.flume.length_m, 4.35);  // absent: the paper's value
   EXPECT_TRUE(s.has_dam);
@@ -364,10 +365,9 @@ TEST(FieldRanges, EveryNumericFieldOfACaseHasOne) {
   std::set<std::string> seen;
   every_number_has_a_range(v1::Case::descriptor(), &seen);
   EXPECT_GE(seen.size(), 10u);
-  // and no range names a field that does not exist
-  const auto* pool = google::protobuf::DescriptorPool::generated_pool();
-  for (const server::FieldRange& r : server::field_ranges())
-    EXPECT_NE(pool->FindFieldByName(r.field), nullptr) << r.field;
+  // and no row of the field table names a field that does not exist
+  for (const server::CaseField& r : server::case_fields())
+    EXPECT_FALSE(r.chain.empty()) << r.path << " names no field of sabodem.v1.Case";
 }
 
 TEST(FieldRanges, EveryShippedCaseIsInsideThem) {
@@ -793,11 +793,11 @@ TEST(CaseMapping, AHertzMindlinPairReachesTheSceneAndTheNormalizedCase) {
   EXPECT_EQ(back.contact().boulder_dam().other_youngs_modulus_pa(), 2.1e11);
   EXPECT_FALSE(back.contact().boulder_wall().has_youngs_modulus_pa());  // a linear pair as it was
   const CaseSettings again = to_settings(back, &v);
-  EXPECT_EQ(again.contact.boulder_dam_law.other_youngs_modulus_pa, 2.1e11);
-  EXPECT_EQ(again.contact.boulder_boulder_law.restitution, 0.5);
+  EXPECT_EQ(again.contact.boulder_dam.of<HertzMindlin>().other_youngs_modulus_pa, 2.1e11);
+  EXPECT_EQ(again.contact.boulder_boulder.of<HertzMindlin>().restitution, 0.5);
 
   CaseSettings bad = s;
-  bad.contact.boulder_boulder.cohesion = 1.0;
+  bad.contact.boulder_boulder.set("cohesion_n", 1.0);  // every law's: Hertz-Mindlin has none
   auto errors = validate_case(bad);
   ASSERT_FALSE(errors.empty());
   EXPECT_EQ(errors.front().field, "contact.boulder_boulder.cohesion_n");

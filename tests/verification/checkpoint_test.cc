@@ -284,8 +284,9 @@ TEST(CheckpointTest, DamagedOrForeignCheckpointsAreRefusedWithAMessage) {
   }
   {  // another step (a stiffer contact): the time step differs
     CaseSettings other = c;
-    other.contact.boulder_boulder.normal_stiffness *= 2.0;
-    other.contact.boulder_boulder.tangential_stiffness *= 2.0;  // (the mode that sets the step)
+    other.contact.boulder_boulder.of<LinearSpringDashpot>().normal_stiffness *= 2.0;
+    other.contact.boulder_boulder.of<LinearSpringDashpot>().tangential_stiffness *=
+        2.0;  // (the mode that sets the step)
     auto fresh = build_case(other);
     ASSERT_TRUE(fresh.ok());
     ArchiveReader rd(bytes);

@@ -155,9 +155,9 @@ TEST(Determinism, AnyThreadCountGivesTheSameStateAsOne_ChuteAndPaperCase) {
   c.boulders.supply_duration_s = 6.0;
   c.boulders.initial_velocity_mps = 2.0;
   c.flow.deposit_drag_factor = 0.1;
-  for (ContactParams* p :
+  for (PairContact* p :
        {&c.contact.boulder_boulder, &c.contact.boulder_wall, &c.contact.boulder_dam})
-    p->rolling_friction = 0.25;
+    p->of<LinearSpringDashpot>().rolling_friction = 0.25;
   c.output.end_time_s = 8.0;
   std::vector<std::vector<Vec3>> flume;
   for (int threads : kThreadCounts) {

@@ -330,23 +330,23 @@ double ConnectSprings::max_frequency(const BodyStore& bs) const {
   return std::sqrt(lambda);
 }
 
+template <class Self, class A>
+void ConnectSprings::visit(Self& self, A& a) {
+  a.section("springs");
+  a.template same<std::uint64_t>(self.a.size(), "the number of connect springs");
+  for (auto* v : {&self.point, &self.local_force, &self.local_moment, &self.force, &self.moment})
+    a.io(*v, "the springs' last results");
+  a.io(self.frame, "the springs' frames");
+  a.io(self.tangent_, "the springs' tangent");
+}
+
 void ConnectSprings::save_state(ArchiveWriter& w) const {
-  w.tag("springs");
-  w.put<std::uint64_t>(a.size());
-  for (const auto* v : {&point, &local_force, &local_moment, &force, &moment}) w.put(*v);
-  w.put(frame);
-  w.put(tangent_);
+  visit(*this, w);
 }
 
 Status ConnectSprings::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("springs"); !s) return s;
-  if (Status s = r.check<std::uint64_t>(a.size(), "the number of connect springs"); !s) return s;
-  Status st;
-  for (auto* v : {&point, &local_force, &local_moment, &force, &moment})
-    if (st) st = r.get(*v, "the springs' last results");
-  if (st) st = r.get(frame, "the springs' frames");
-  if (st) st = r.get(tangent_, "the springs' tangent");
-  return st;
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

@@ -114,6 +114,9 @@ class ConnectSprings {
   std::vector<Vec3> moment;        // couple on body b, world (without the force's lever arm)
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   std::vector<Quat> rest_q_;   // q_a^-1 q_b at creation
   std::vector<Quat> frame_q_;  // frame_a as a quaternion
   // The tangent at the last compute(), in world axes: arms to the attachment points, levers to

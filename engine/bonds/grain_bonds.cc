@@ -119,14 +119,19 @@ double GrainBonds::critical_step(const BodyStore& bodies) const {
   return dt;
 }
 
+template <class Self, class A>
+void GrainBonds::visit(Self& self, A& a) {
+  a.section("grain bonds");
+  a.io(self.bonds_, "the grain bonds");  // ids, lengths and the springs' force and moment
+}
+
 void GrainBonds::save_state(ArchiveWriter& w) const {
-  w.tag("grain bonds");
-  w.put(bonds_);  // ids, lengths and the springs' stored force and moment, bytewise
+  visit(*this, w);
 }
 
 Status GrainBonds::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("grain bonds"); !s) return s;
-  return r.get(bonds_, "the grain bonds");
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

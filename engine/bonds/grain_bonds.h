@@ -71,6 +71,9 @@ class GrainBonds {
   Status load_state(ArchiveReader& r);
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   struct Bond {
     std::uint32_t a = 0, b = 0;  // stable body ids
     double rest_length = 0.0;

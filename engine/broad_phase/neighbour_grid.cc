@@ -215,22 +215,22 @@ Status NeighbourGrid::build(BodyStore& b, const std::vector<Plane>& planes,
   return {};
 }
 
+template <class Self, class A>
+void NeighbourGrid::visit(Self& self, A& a) {
+  a.section("grid");
+  a.io(self.position_at_build_, "the grid's reference positions");
+  a.io(self.axis_at_build_, "the grid's reference axes");
+  a.template io_as<std::uint64_t>(self.builds_, "the grid's build count");
+  a.io(self.cell_size_, "the grid's cell size");
+}
+
 void NeighbourGrid::save_state(ArchiveWriter& w) const {
-  w.tag("grid");
-  w.put(position_at_build_);
-  w.put(axis_at_build_);
-  w.put<std::uint64_t>(builds_);
-  w.put(cell_size_);
+  visit(*this, w);
 }
 
 Status NeighbourGrid::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("grid"); !s) return s;
-  std::uint64_t builds = 0;
-  if (Status s = r.get(position_at_build_, "the grid's reference positions"); !s) return s;
-  if (Status s = r.get(axis_at_build_, "the grid's reference axes"); !s) return s;
-  if (Status s = r.get(builds, "the grid's build count"); !s) return s;
-  builds_ = static_cast<std::size_t>(builds);
-  return r.get(cell_size_, "the grid's cell size");
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

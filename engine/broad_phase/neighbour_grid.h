@@ -53,6 +53,9 @@ class NeighbourGrid {
   }
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   BroadPhaseSettings settings_;
   std::vector<Vec3> position_at_build_;
   std::vector<Vec3> axis_at_build_;

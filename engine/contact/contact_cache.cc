@@ -81,51 +81,40 @@ std::size_t ContactCache::size(PairKind kind) const {
   return n;
 }
 
-void ContactCache::save_state(ArchiveWriter& w) const {
-  w.tag("contacts");
-  std::apply(
-      [&](const auto&... set) {
-        auto one = [&](const auto& s) {
-          for (const auto& l : s.lists) {
-            w.put(l.a);
-            w.put(l.b);
-            w.put(l.slot);
-            w.put(l.history);
-            w.put(l.coeff);
-            w.put(l.touching);
-            w.put(l.first);
-          }
-        };
-        (one(set), ...);
-      },
-      sets_);
-}
-
-Status ContactCache::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("contacts"); !s) return s;
-  Status st;
+template <class Self, class A>
+void ContactCache::visit(Self& self, A& a) {
+  a.section("contacts");
   std::apply(
       [&](auto&... set) {
         auto one = [&](auto& s) {
           for (auto& l : s.lists) {
-            if (st) st = r.get(l.a, "a pair list");
-            if (st) st = r.get(l.b, "a pair list");
-            if (st) st = r.get(l.slot, "a pair list");
-            if (st) st = r.get(l.history, "the pair histories");
-            if (st) st = r.get(l.coeff, "the pair coefficients");
-            if (st) st = r.get(l.touching, "the touching flags");
-            if (st) st = r.get(l.first, "a pair index");
+            a.io(l.a, "a pair list");
+            a.io(l.b, "a pair list");
+            a.io(l.slot, "a pair list");
+            a.io(l.history, "the pair histories");
+            a.io(l.coeff, "the pair coefficients");
+            a.io(l.touching, "the touching flags");
+            a.io(l.first, "a pair index");
             const std::size_t n = l.a.size();
-            if (st && (l.b.size() != n || l.slot.size() != n || l.history.size() != n ||
-                       l.coeff.size() != n || l.touching.size() != n))
-              st = Error{ErrorCode::kInvalidArgument,
-                         "checkpoint: pair columns of different lengths", "checkpoint"};
+            if constexpr (A::kReading)
+              if (a.ok() && (l.b.size() != n || l.slot.size() != n || l.history.size() != n ||
+                             l.coeff.size() != n || l.touching.size() != n))
+                a.fail(Error{ErrorCode::kInvalidArgument,
+                             "checkpoint: pair columns of different lengths", "checkpoint"});
           }
         };
         (one(set), ...);
       },
-      sets_);
-  return st;
+      self.sets_);
+}
+
+void ContactCache::save_state(ArchiveWriter& w) const {
+  visit(*this, w);
+}
+
+Status ContactCache::load_state(ArchiveReader& r) {
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

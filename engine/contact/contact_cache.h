@@ -121,6 +121,9 @@ class ContactCache {
   std::size_t size(PairKind kind) const;
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   template <class Law>
   struct Saved {
     std::array<std::unordered_map<std::uint64_t, typename Law::History>, kPairKinds> map;

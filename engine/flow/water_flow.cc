@@ -544,34 +544,31 @@ void WaterFlow::apply(BodyStore& b, double, double, std::size_t begin, std::size
   }
 }
 
+template <class Self, class A>
+void WaterFlow::visit(Self& self, A& a) {
+  a.section("water flow");
+  a.io(self.rng_, "the flow's random state");
+  a.io(self.next_update_, "the flow's next update");
+  a.io(self.state_, "the flow's state");
+  a.io(self.uz_factor_, "the flow's turbulence factors");
+  a.io(self.next_voidage_, "the voidage grid's next refresh");
+  a.io(self.bin_ratio_, "the voidage grid's velocity ratios");
+  a.io(self.bin_factor_, "the voidage grid's drag factors");
+  // a case without it keeps its archive's layout
+  if (self.s_.water_over_deposit) a.io(self.deposit_top_, "the deposit's top");
+}
+
 void WaterFlow::save_state(ArchiveWriter& w) const {
-  w.tag("water flow");
-  w.put(rng_);
-  w.put(next_update_);
-  w.put(state_);
-  w.put(uz_factor_);
-  w.put(next_voidage_);
-  w.put(bin_ratio_);
-  w.put(bin_factor_);
-  if (s_.water_over_deposit) w.put(deposit_top_);  // a case without it keeps its archive's layout
+  visit(*this, w);
 }
 
 Status WaterFlow::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("water flow"); !s) return s;
-  if (Status s = r.get(rng_, "the flow's random state"); !s) return s;
-  if (Status s = r.get(next_update_, "the flow's next update"); !s) return s;
-  if (Status s = r.get(state_, "the flow's state"); !s) return s;
-  if (Status s = r.get(uz_factor_, "the flow's turbulence factors"); !s) return s;
-  if (Status s = r.get(next_voidage_, "the voidage grid's next refresh"); !s) return s;
-  if (Status s = r.get(bin_ratio_, "the voidage grid's velocity ratios"); !s) return s;
-  if (Status s = r.get(bin_factor_, "the voidage grid's drag factors"); !s) return s;
-  if (s_.water_over_deposit) {
-    if (Status s = r.get(deposit_top_, "the deposit's top"); !s) return s;
-  }
-  if (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size() ||
-      (s_.water_over_deposit && deposit_top_.size() != static_cast<std::size_t>(bins_)))
-    return Error::invalid("checkpoint", "the voidage grid's size differs from the case's");
-  return {};
+  visit(*this, r);
+  if (r.ok() &&
+      (bin_ratio_.size() != bin_volume_.size() || bin_factor_.size() != bin_volume_.size() ||
+       (s_.water_over_deposit && deposit_top_.size() != static_cast<std::size_t>(bins_))))
+    r.fail(Error::invalid("checkpoint", "the voidage grid's size differs from the case's"));
+  return r.status();
 }
 
 }  // namespace sabodem

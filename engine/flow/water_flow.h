@@ -192,6 +192,9 @@ class WaterFlow : public BodyForceField {
   const FlowSettings& settings() const { return s_; }
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   void update(const BodyStore& bodies, double time_s);
   double front_x(double time_s) const;
 

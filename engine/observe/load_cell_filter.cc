@@ -24,19 +24,21 @@ Status LoadCellFilter::configure(double cutoff_hz, double dt_s) {
   return {};
 }
 
+template <class Self, class A>
+void LoadCellFilter::visit(Self& self, A& a) {
+  a.io(self.s1_, "the load-cell filter");
+  a.io(self.s2_, "the load-cell filter");
+  a.io(self.y_, "the load-cell filter");
+  a.io(self.input_peak_, "the load cell's peak");
+}
+
 void LoadCellFilter::save_state(ArchiveWriter& w) const {
-  w.put(s1_);
-  w.put(s2_);
-  w.put(y_);
-  w.put(input_peak_);
+  visit(*this, w);
 }
 
 Status LoadCellFilter::load_state(ArchiveReader& r) {
-  Status st = r.get(s1_, "the load-cell filter");
-  if (st) st = r.get(s2_, "the load-cell filter");
-  if (st) st = r.get(y_, "the load-cell filter");
-  if (st) st = r.get(input_peak_, "the load cell's peak");
-  return st;
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

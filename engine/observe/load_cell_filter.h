@@ -40,6 +40,9 @@ class LoadCellFilter {
   Status load_state(ArchiveReader& r);
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   bool enabled_ = false;
   double cutoff_hz_ = 0.0;
   double b0_ = 0.0, a1_ = 0.0, a2_ = 0.0;  // b1 = 2 b0, b2 = b0

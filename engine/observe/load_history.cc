@@ -113,16 +113,20 @@ std::vector<std::pair<std::string, std::string>> absent_figures(const LoadSummar
   return out;
 }
 
+template <class Self, class A>
+void LoadHistory::visit(Self& self, A& a) {
+  a.section("load history");
+  a.same(self.measured_, "the measured load");
+  a.io(self.points_, "the load history");
+}
+
 void LoadHistory::save_state(ArchiveWriter& w) const {
-  w.tag("load history");
-  w.put(measured_);
-  w.put(points_);
+  visit(*this, w);
 }
 
 Status LoadHistory::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("load history"); !s) return s;
-  if (Status s = r.check(measured_, "the measured load"); !s) return s;
-  return r.get(points_, "the load history");
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

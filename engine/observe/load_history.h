@@ -95,6 +95,9 @@ class LoadHistory {
   Status load_state(ArchiveReader& r);
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   MeasuredLoad measured_;
   std::vector<LoadPoint> points_;
 };

@@ -147,26 +147,25 @@ bool BoulderFeed::place_grain(const BodyStore& bodies, std::vector<BodyDesc>& ou
   return false;  // the inlet is crowded: try again next step
 }
 
+template <class Self, class A>
+void BoulderFeed::visit(Self& self, A& a) {
+  a.section("boulder feed");
+  a.io(self.rng_, "the feed's random state");
+  a.template io_as<std::uint64_t>(self.emitted_, "the feed's count");
+  a.template io_as<std::uint64_t>(self.max_backlog_, "the feed's backlog");
+  a.io(self.next_radius_, "the feed's next radius");
+}
+
 void BoulderFeed::save_state(ArchiveWriter& w) const {
-  w.tag("boulder feed");
-  w.put(rng_);
-  w.put<std::uint64_t>(emitted_);
-  w.put<std::uint64_t>(max_backlog_);
-  w.put(next_radius_);
+  visit(*this, w);
 }
 
 Status BoulderFeed::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("boulder feed"); !s) return s;
-  std::uint64_t emitted = 0, backlog = 0;
-  if (Status s = r.get(rng_, "the feed's random state"); !s) return s;
-  if (Status s = r.get(emitted, "the feed's count"); !s) return s;
-  if (Status s = r.get(backlog, "the feed's backlog"); !s) return s;
-  if (emitted > s_.count)
-    return Error{ErrorCode::kInvalidArgument, "checkpoint: the feed emitted more than its count",
-                 "checkpoint"};
-  emitted_ = static_cast<std::size_t>(emitted);
-  max_backlog_ = static_cast<std::size_t>(backlog);
-  return r.get(next_radius_, "the feed's next radius");
+  visit(*this, r);
+  if (r.ok() && emitted_ > s_.count)
+    r.fail(Error{ErrorCode::kInvalidArgument, "checkpoint: the feed emitted more than its count",
+                 "checkpoint"});
+  return r.status();
 }
 
 }  // namespace sabodem

@@ -61,6 +61,9 @@ class BoulderFeed : public BoulderSource {
   std::size_t max_backlog() const { return max_backlog_; }
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   // no overlap with the store's boulders and the first out_count of `out`
   bool free_at(const BodyStore& bodies, const std::vector<BodyDesc>& out, std::size_t out_count,
                const Vec3& x, double r) const;

@@ -46,29 +46,27 @@ void BodyStore::for_each_column(F&& f) {
   f(external_torque);
 }
 
+template <class Self, class A>
+void BodyStore::visit(Self& self, A& a) {
+  a.section("bodies");
+  a.template same<std::uint64_t>(self.boulder_begin_, "the number of structure bodies");
+  // for_each_column hands out mutable columns; the writer only reads them
+  const_cast<BodyStore&>(self).for_each_column(
+      [&](auto& column) { a.io(column, "a body column"); });
+  a.io(self.index_of_id_, "the body id index");
+  a.io(self.next_id_, "the next body id");
+  a.io(self.any_boulder_, "the boulder flag");
+}
+
 void BodyStore::save_state(ArchiveWriter& w) const {
-  w.tag("bodies");
-  w.put<std::uint64_t>(boulder_begin_);
-  // for_each_column hands out mutable columns; this pass only reads them
-  const_cast<BodyStore*>(this)->for_each_column([&](const auto& column) { w.put(column); });
-  w.put(index_of_id_);
-  w.put(next_id_);
-  w.put(any_boulder_);
+  visit(*this, w);
 }
 
 Status BodyStore::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("bodies"); !s) return s;
-  if (Status s = r.check<std::uint64_t>(boulder_begin_, "the number of structure bodies"); !s)
-    return s;
-  const std::vector<double> mass_before(mass.begin(), mass.begin() + boulder_begin_);
-  Status st;
-  for_each_column([&](auto& column) {
-    if (st) st = r.get(column, "a body column");
-  });
-  if (!st) return st;
-  if (Status s = r.get(index_of_id_, "the body id index"); !s) return s;
-  if (Status s = r.get(next_id_, "the next body id"); !s) return s;
-  if (Status s = r.get(any_boulder_, "the boulder flag"); !s) return s;
+  const std::vector<double> mass_before(mass.begin(),
+                                        mass.begin() + static_cast<std::ptrdiff_t>(boulder_begin_));
+  visit(*this, r);
+  if (!r.ok()) return r.status();
   bool sizes_agree = true;
   const std::size_t n = position.size();
   for_each_column([&](const auto& column) { sizes_agree = sizes_agree && column.size() == n; });

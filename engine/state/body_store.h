@@ -108,6 +108,9 @@ class BodyStore {
   std::vector<Vec3> external_torque;
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   // Calls f(column) for every per-body column, hot and cold: the one list of them, so reserve,
   // removal and reordering can never miss one.
   template <class F>

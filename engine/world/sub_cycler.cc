@@ -256,38 +256,31 @@ void SubCycler::resync(BodyStore& b) {
   ++resyncs_;
 }
 
+template <class Self, class A>
+void SubCycler::visit(Self& self, A& a) {
+  a.section("sub-cycler");
+  for (auto* v : {&self.inner_by_id_, &self.contact_element_, &self.anisotropic_})
+    a.io(*v, "the structure loop's flags");
+  for (auto* v : {&self.inner_, &self.joined_, &self.demoted_, &self.mobile_})
+    a.io(*v, "the structure loop's body lists");
+  for (auto* v : {&self.held_force_, &self.held_torque_, &self.acc_force_, &self.acc_torque_,
+                  &self.dx_, &self.dtheta_, &self.x0_, &self.axis0_, &self.boulder_dx_,
+                  &self.boulder_dtheta_, &self.step_x0_, &self.step_theta0_})
+    a.io(*v, "the structure loop's motion");
+  a.io(self.inv_inertia_world_, "the structure loop's inertias");
+  a.io(self.tangent_valid_, "the structure loop's tangent flag");
+  a.io(self.max_turn2_, "the structure loop's turn");
+  a.template io_as<std::uint64_t>(self.resyncs_, "the structure loop's renewals");
+  a.io(self.method_, "the structure loop's rotation method");
+}
+
 void SubCycler::save_state(ArchiveWriter& w) const {
-  w.tag("sub-cycler");
-  for (const auto* v : {&inner_by_id_, &contact_element_, &anisotropic_}) w.put(*v);
-  for (const auto* v : {&inner_, &joined_, &demoted_, &mobile_}) w.put(*v);
-  for (const auto* v : {&held_force_, &held_torque_, &acc_force_, &acc_torque_, &dx_, &dtheta_,
-                        &x0_, &axis0_, &boulder_dx_, &boulder_dtheta_, &step_x0_, &step_theta0_})
-    w.put(*v);
-  w.put(inv_inertia_world_);
-  w.put(tangent_valid_);
-  w.put(max_turn2_);
-  w.put<std::uint64_t>(resyncs_);
-  w.put(method_);
+  visit(*this, w);
 }
 
 Status SubCycler::load_state(ArchiveReader& r) {
-  if (Status s = r.expect("sub-cycler"); !s) return s;
-  Status st;
-  for (auto* v : {&inner_by_id_, &contact_element_, &anisotropic_})
-    if (st) st = r.get(*v, "the structure loop's flags");
-  for (auto* v : {&inner_, &joined_, &demoted_, &mobile_})
-    if (st) st = r.get(*v, "the structure loop's body lists");
-  for (auto* v : {&held_force_, &held_torque_, &acc_force_, &acc_torque_, &dx_, &dtheta_, &x0_,
-                  &axis0_, &boulder_dx_, &boulder_dtheta_, &step_x0_, &step_theta0_})
-    if (st) st = r.get(*v, "the structure loop's motion");
-  if (st) st = r.get(inv_inertia_world_, "the structure loop's inertias");
-  if (st) st = r.get(tangent_valid_, "the structure loop's tangent flag");
-  if (st) st = r.get(max_turn2_, "the structure loop's turn");
-  std::uint64_t resyncs = 0;
-  if (st) st = r.get(resyncs, "the structure loop's renewals");
-  resyncs_ = static_cast<std::size_t>(resyncs);
-  if (st) st = r.get(method_, "the structure loop's rotation method");
-  return st;
+  visit(*this, r);
+  return r.status();
 }
 
 }  // namespace sabodem

@@ -97,6 +97,9 @@ class SubCycler {
   Status load_state(ArchiveReader& r);
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   void resync(BodyStore& bodies);
 
   std::vector<std::uint8_t> inner_by_id_;  // per boulder id: in the inner set since the last build

@@ -173,92 +173,58 @@ void World::split_work() {
   block_work_.assign(partition_.blocks(), 0.0);
 }
 
-void World::save_state(ArchiveWriter& w) const {
-  w.tag("world");
+template <class Self, class A>
+void World::visit(Self& self, A& a) {
+  a.section("world");
   // what the case fixes: a checkpoint of another scene or step is refused on reading
-  w.put(report_.dt_s);
-  w.put(report_.inner_steps);
-  w.put<std::uint64_t>(planes_.size());
-  w.put<std::uint64_t>(fields_.size());
-  w.put<std::uint64_t>(sources_.size());
-  bodies_.save_state(w);
-  cache_.save_state(w);
-  grid_.save_state(w);
-  sub_cycler_.save_state(w);
-  springs_.save_state(w);
-  grains_.save_state(w);
-  for (const auto& f : fields_) f->save_state(w);
-  for (const auto& s : sources_) s->save_state(w);
-  w.tag("run");
-  w.put(step_class_);
-  w.put(inner_);
-  w.put(contact_loads_.element);
-  w.put(contact_loads_.plane);
-  w.put(body_force_);
-  w.put(body_torque_);
-  w.put(structure_stats_);
-  w.put(structure_contacts_);
-  w.put(rebuild_due_);
-  w.put(time_);
-  w.put(steps_);
-  w.put(energy_in_);
-  w.put(kinetic_);
-  w.put(last_max_overlap_);
-  w.put(last_worst_body_);
-  w.put<std::uint64_t>(last_touching_);
-  w.put<std::uint64_t>(last_structure_touching_);
-  w.put<std::uint64_t>(removed_downstream_);
-  w.put<std::uint64_t>(removed_other_);
-  w.put(momentum_supplied_);
-  w.put(momentum_removed_);
-  load_cell_filter_.save_state(w);
-  w.tag("end");
+  a.same(self.report_.dt_s, "the time step");
+  a.same(self.report_.inner_steps, "the inner step count");
+  a.template same<std::uint64_t>(self.planes_.size(), "the number of planes");
+  a.template same<std::uint64_t>(self.fields_.size(), "the number of force fields");
+  a.template same<std::uint64_t>(self.sources_.size(), "the number of boulder sources");
+  a.state(self.bodies_);
+  a.state(self.cache_);
+  a.state(self.grid_);
+  a.state(self.sub_cycler_);
+  a.state(self.springs_);
+  a.state(self.grains_);
+  for (auto& f : self.fields_) a.state(*f);
+  for (auto& s : self.sources_) a.state(*s);
+  a.section("run");
+  a.io(self.step_class_, "the step classes");
+  a.io(self.inner_, "the inner set");
+  a.io(self.contact_loads_.element, "the element loads");
+  a.io(self.contact_loads_.plane, "the plane loads");
+  a.io(self.body_force_, "the body forces");
+  a.io(self.body_torque_, "the body torques");
+  a.io(self.structure_stats_, "the structure's tallies");
+  a.io(self.structure_contacts_, "the structure's contacts");
+  a.io(self.rebuild_due_, "the rebuild flag");
+  a.io(self.time_, "the time");
+  a.io(self.steps_, "the step count");
+  a.io(self.energy_in_, "the energy put in");
+  a.io(self.kinetic_, "the kinetic energy");
+  a.io(self.last_max_overlap_, "the overlap");
+  a.io(self.last_worst_body_, "the overlap's body");
+  a.template io_as<std::uint64_t>(self.last_touching_, "the contact count");
+  a.template io_as<std::uint64_t>(self.last_structure_touching_, "the structure's contact count");
+  a.template io_as<std::uint64_t>(self.removed_downstream_, "the boulders removed downstream");
+  a.template io_as<std::uint64_t>(self.removed_other_, "the boulders removed elsewhere");
+  a.io(self.momentum_supplied_, "the momentum supplied");
+  a.io(self.momentum_removed_, "the momentum removed");
+  a.state(self.load_cell_filter_);
+  a.section("end");
+}
+
+void World::save_state(ArchiveWriter& w) const {
+  visit(*this, w);
 }
 
 Status World::load_state(ArchiveReader& r) {
   if (!prepared_)
     return Error{ErrorCode::kInternal, "World::load_state before prepare()", "checkpoint"};
-  Status st = r.expect("world");
-  if (st) st = r.check(report_.dt_s, "the time step");
-  if (st) st = r.check(report_.inner_steps, "the inner step count");
-  if (st) st = r.check<std::uint64_t>(planes_.size(), "the number of planes");
-  if (st) st = r.check<std::uint64_t>(fields_.size(), "the number of force fields");
-  if (st) st = r.check<std::uint64_t>(sources_.size(), "the number of boulder sources");
-  if (st) st = bodies_.load_state(r);
-  if (st) st = cache_.load_state(r);
-  if (st) st = grid_.load_state(r);
-  if (st) st = sub_cycler_.load_state(r);
-  if (st) st = springs_.load_state(r);
-  if (st) st = grains_.load_state(r);
-  for (auto& f : fields_)
-    if (st) st = f->load_state(r);
-  for (auto& s : sources_)
-    if (st) st = s->load_state(r);
-  if (st) st = r.expect("run");
-  if (st) st = r.get(step_class_, "the step classes");
-  if (st) st = r.get(inner_, "the inner set");
-  if (st) st = r.get(contact_loads_.element, "the element loads");
-  if (st) st = r.get(contact_loads_.plane, "the plane loads");
-  if (st) st = r.get(body_force_, "the body forces");
-  if (st) st = r.get(body_torque_, "the body torques");
-  if (st) st = r.get(structure_stats_, "the structure's tallies");
-  if (st) st = r.get(structure_contacts_, "the structure's contacts");
-  if (st) st = r.get(rebuild_due_, "the rebuild flag");
-  if (st) st = r.get(time_, "the time");
-  if (st) st = r.get(steps_, "the step count");
-  if (st) st = r.get(energy_in_, "the energy put in");
-  if (st) st = r.get(kinetic_, "the kinetic energy");
-  if (st) st = r.get(last_max_overlap_, "the overlap");
-  if (st) st = r.get(last_worst_body_, "the overlap's body");
-  std::uint64_t touching = 0, structure_touching = 0, downstream = 0, other = 0;
-  if (st) st = r.get(touching, "the contact count");
-  if (st) st = r.get(structure_touching, "the structure's contact count");
-  if (st) st = r.get(downstream, "the boulders removed downstream");
-  if (st) st = r.get(other, "the boulders removed elsewhere");
-  if (st) st = r.get(momentum_supplied_, "the momentum supplied");
-  if (st) st = r.get(momentum_removed_, "the momentum removed");
-  if (st) st = load_cell_filter_.load_state(r);
-  if (st) st = r.expect("end");
+  visit(*this, r);
+  Status st = r.status();
   if (st && !r.done())
     st = Error{ErrorCode::kInvalidArgument, "checkpoint: bytes after the end", "checkpoint"};
   const std::size_t n = bodies_.size();
@@ -274,10 +240,6 @@ Status World::load_state(ArchiveReader& r) {
     prepared_ = false;
     return st;
   }
-  last_touching_ = static_cast<std::size_t>(touching);
-  last_structure_touching_ = static_cast<std::size_t>(structure_touching);
-  removed_downstream_ = static_cast<std::size_t>(downstream);
-  removed_other_ = static_cast<std::size_t>(other);
   split_work();
   restored_ = true;
   return {};

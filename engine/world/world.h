@@ -178,6 +178,9 @@ class World {
   const Vec3& momentum_removed() const { return momentum_removed_; }
 
  private:
+  // the checkpointed state, listed once for both directions (core/state_archive.h)
+  template <class Self, class A>
+  static void visit(Self& self, A& a);
   Status rebuild_neighbours();
   // Shares the boulders among the threads and sizes the per-block buffers (after a rebuild or a
   // restore): decides only who computes what.

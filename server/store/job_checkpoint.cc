@@ -33,19 +33,58 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-void put_member(ArchiveWriter& w, const MemberResult& m) {
-  w.put(m.summary);
-  w.put(m.trapped);
-  w.put(m.passed);
-  w.put(m.steps);
+// Each record's fields, listed once for both directions (core/state_archive.h).
+template <class A, class M>
+void visit_member(A& a, M& m) {
+  a.io(m.summary, "a member's summary");
+  a.io(m.trapped, "a member's trapped count");
+  a.io(m.passed, "a member's passed count");
+  a.io(m.steps, "a member's steps");
 }
 
-Status get_member(ArchiveReader& r, MemberResult& m) {
-  Status st = r.get(m.summary, "a member's summary");
-  if (st) st = r.get(m.trapped, "a member's trapped count");
-  if (st) st = r.get(m.passed, "a member's passed count");
-  if (st) st = r.get(m.steps, "a member's steps");
-  return st;
+template <class A, class C>
+void visit_checkpoint(A& a, C& c) {
+  a.io(c.member, "the member");
+  std::uint64_t done = c.done.size();
+  a.io(done, "the finished members");
+  if constexpr (A::kReading) {
+    if (a.ok() && (c.member < 0 || done != static_cast<std::uint64_t>(c.member)))
+      a.fail(refused("member " + std::to_string(c.member) + " with " + std::to_string(done) +
+                     " finished before it"));
+    // one at a time: a damaged count cannot allocate more than the bytes hold
+    for (std::uint64_t k = 0; a.ok() && k < done; ++k) {
+      MemberResult m;
+      visit_member(a, m);
+      c.done.push_back(m);
+    }
+  } else {
+    for (const MemberResult& m : c.done) visit_member(a, m);
+  }
+  a.io(c.load_records, "the load record count");
+  a.io(c.snapshot_records, "the snapshot record count");
+  a.io(c.sim_time_s, "the simulated time");
+  a.io(c.step, "the step");
+  a.io(c.history, "the load history");
+  a.io(c.world, "the engine state");
+}
+
+template <class A, class M>
+void visit_outcome(A& a, M& m) {
+  visit_member(a, m.result);
+  auto& d = m.design;
+  for (auto* x :
+       {&d.earth_pressure_coefficient, &d.deposit_height_m, &d.width_m, &d.sediment_load_n,
+        &d.rankine_coefficient, &d.sediment_load_rankine_n, &d.fluid_force_n})
+    a.io(*x, "the design loads");
+  a.io(d.convention, "the design load's convention");
+  a.template io_as<std::uint8_t>(m.measured, "the measured load");
+  if constexpr (A::kReading)
+    if (a.ok() &&
+        static_cast<std::uint8_t>(m.measured) > static_cast<std::uint8_t>(MeasuredLoad::kContact))
+      a.fail(refused("measured load " + std::to_string(static_cast<int>(m.measured))));
+  a.io(m.dt_s, "the time step");
+  a.io(m.inner_dt_s, "the inner time step");
+  a.io(m.inner_steps, "the inner steps");
 }
 
 // magic, the archive, a crc32 of both
@@ -106,15 +145,7 @@ std::string checkpoint_fingerprint(const std::string& submitted_case) {
 std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerprint) {
   ArchiveWriter w;
   w.put(fingerprint);
-  w.put(c.member);
-  w.put<std::uint64_t>(c.done.size());
-  for (const MemberResult& m : c.done) put_member(w, m);
-  w.put(c.load_records);
-  w.put(c.snapshot_records);
-  w.put(c.sim_time_s);
-  w.put(c.step);
-  w.put(c.history);
-  w.put(c.world);
+  visit_checkpoint(w, c);
   return framed(kMagic, w);
 }
 
@@ -122,26 +153,10 @@ Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::str
   auto framed_archive = unframed(bytes, kMagic, "checkpoint");
   if (!framed_archive) return framed_archive.error();
   ArchiveReader& r = *framed_archive;
-  JobCheckpoint c;
   if (Status s = same_fingerprint(r, fingerprint); !s) return s.error();
-  std::uint64_t done = 0;
-  Status st = r.get(c.member, "the member");
-  if (st) st = r.get(done, "the finished members");
-  if (st && (c.member < 0 || done != static_cast<std::uint64_t>(c.member)))
-    return refused("member " + std::to_string(c.member) + " with " + std::to_string(done) +
-                   " finished before it");
-  for (std::uint64_t k = 0; st && k < done; ++k) {
-    MemberResult m;
-    st = get_member(r, m);
-    c.done.push_back(m);
-  }
-  if (st) st = r.get(c.load_records, "the load record count");
-  if (st) st = r.get(c.snapshot_records, "the snapshot record count");
-  if (st) st = r.get(c.sim_time_s, "the simulated time");
-  if (st) st = r.get(c.step, "the step");
-  if (st) st = r.get(c.history, "the load history");
-  if (st) st = r.get(c.world, "the engine state");
-  if (!st) return st.error();
+  JobCheckpoint c;
+  visit_checkpoint(r, c);
+  if (!r.ok()) return r.status().error();
   if (!r.done()) return refused("bytes after the end");
   return c;
 }
@@ -149,16 +164,7 @@ Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::str
 std::string encode_member_outcome(const MemberOutcome& m, const std::string& fingerprint) {
   ArchiveWriter w;
   w.put(fingerprint);
-  put_member(w, m.result);
-  const DesignLoads& d = m.design;
-  for (double x : {d.earth_pressure_coefficient, d.deposit_height_m, d.width_m, d.sediment_load_n,
-                   d.rankine_coefficient, d.sediment_load_rankine_n, d.fluid_force_n})
-    w.put(x);
-  w.put(d.convention);
-  w.put(static_cast<std::uint8_t>(m.measured));
-  w.put(m.dt_s);
-  w.put(m.inner_dt_s);
-  w.put(m.inner_steps);
+  visit_outcome(w, m);
   return framed(kMemberMagic, w);
 }
 
@@ -167,24 +173,10 @@ Result<MemberOutcome> decode_member_outcome(const std::string& bytes,
   auto framed_archive = unframed(bytes, kMemberMagic, "member result");
   if (!framed_archive) return framed_archive.error();
   ArchiveReader& r = *framed_archive;
+  if (Status s = same_fingerprint(r, fingerprint); !s) return s.error();
   MemberOutcome m;
-  Status st = same_fingerprint(r, fingerprint);
-  if (st) st = get_member(r, m.result);
-  DesignLoads& d = m.design;
-  for (double* x :
-       {&d.earth_pressure_coefficient, &d.deposit_height_m, &d.width_m, &d.sediment_load_n,
-        &d.rankine_coefficient, &d.sediment_load_rankine_n, &d.fluid_force_n})
-    if (st) st = r.get(*x, "the design loads");
-  if (st) st = r.get(d.convention, "the design load's convention");
-  std::uint8_t measured = 0;
-  if (st) st = r.get(measured, "the measured load");
-  if (st && measured > static_cast<std::uint8_t>(MeasuredLoad::kContact))
-    st = refused("measured load " + std::to_string(measured));
-  m.measured = static_cast<MeasuredLoad>(measured);
-  if (st) st = r.get(m.dt_s, "the time step");
-  if (st) st = r.get(m.inner_dt_s, "the inner time step");
-  if (st) st = r.get(m.inner_steps, "the inner steps");
-  if (!st) return st.error();
+  visit_outcome(r, m);
+  if (!r.ok()) return r.status().error();
   if (!r.done()) return refused("bytes after the end");
   return m;
 }

@@ -226,8 +226,13 @@ void add_contact_rows(std::vector<CaseField>& rows) {
       r.path = prefix + "." + info.name;
       r.unit = info.unit;
       r.range = info.range;
+      // the laws a case file can choose (a law without a ContactLawKind value is the engine's
+      // alone: tests use it through ContactLawTable)
       std::string laws;
-      for (const std::string& l : info.laws) laws += (laws.empty() ? "" : ", ") + l;
+      for (const std::string& l : info.laws)
+        if (v1::ContactLawKind_descriptor()->FindValueByName(l))
+          laws += (laws.empty() ? "" : ", ") + l;
+      if (laws.empty()) continue;  // an input of such laws only: no case file sets it
       r.doc = info.doc + " (" + laws + ")";
       r.take = [pair = std::string(pair), name = info.name](
                    const Message& m, const FieldDescriptor* f, CaseSettings& s,

@@ -18,6 +18,7 @@ add_library(sabodem_engine
   contact/pair_contact.cc
   contact/hertz_mindlin.cc
   contact/linear_spring_dashpot.cc
+  contact/linear_unclipped.cc
   contact/contact_cache.cc
   contact/pair_partition.cc
   contact/contact_solver.cc

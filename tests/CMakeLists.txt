@@ -16,6 +16,7 @@ sabodem_test(engine_verification verification
     verification/normal_impact_test.cc
     verification/contact_onset_test.cc
     verification/hertz_mindlin_test.cc
+    verification/unclipped_law_test.cc
     verification/load_cell_filter_test.cc
     verification/energy_momentum_test.cc
     verification/friction_test.cc

@@ -12,12 +12,13 @@
 #include "sabodem/engine/contact/contact_law.h"
 #include "sabodem/engine/contact/hertz_mindlin.h"
 #include "sabodem/engine/contact/linear_spring_dashpot.h"
+#include "sabodem/engine/contact/linear_unclipped.h"
 
 namespace sabodem {
 
 // Every law, in a fixed order (a pair list's index, a checkpoint's layout). The first is every
 // pair's law unless a case says otherwise: the paper's.
-using ContactLaws = std::tuple<LinearSpringDashpot, HertzMindlin>;
+using ContactLaws = std::tuple<LinearSpringDashpot, HertzMindlin, LinearUnclipped>;
 
 constexpr std::size_t kLawCount = std::tuple_size_v<ContactLaws>;
 template <std::size_t I>

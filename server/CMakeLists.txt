@@ -39,6 +39,7 @@ add_library(sabodem_server_lib
   executors/local_executor.cc
   executors/member_worker.cc
   executors/member_copier.cc
+  executors/batch_executor.cc
   executors/slurm_executor.cc
   sweeps/sweep_points.cc
   sweeps/sweep_manager.cc

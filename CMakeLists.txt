@@ -22,8 +22,14 @@ option(SABODEM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs Clang)" OF
 # Warnings are kept at zero with -Wall -Wextra on our own targets only (generated protobuf code is
 # compiled without them, it is not ours to fix).
 # -Wshadow=local is GCC's spelling; Clang (the sanitizer and fuzz tree) says -Wshadow-uncaptured-local
+# CI builds with SABODEM_WERROR=1 in its environment (.ci/run, for GCC and for the Clang
+# sanitizer tree), so a warning fails it; a user's build is not stopped by a newer compiler's new
+# warning.
+option(SABODEM_WERROR "Warnings in sabodem's own targets are errors (default: \$SABODEM_WERROR)"
+  "$ENV{SABODEM_WERROR}")
 set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor
-  $<IF:$<CXX_COMPILER_ID:GNU>,-Wshadow=local,-Wshadow-uncaptured-local>)
+  $<IF:$<CXX_COMPILER_ID:GNU>,-Wshadow=local,-Wshadow-uncaptured-local>
+  $<$<BOOL:${SABODEM_WERROR}>:-Werror>)
 if(SABODEM_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -307,7 +307,7 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
       a_below = a;
       for (const auto& [bin, w] : {std::pair{i0, 1.0 - w1}, std::pair{i0 + 1, w1}}) {
         if (bin < 0 || bin >= bins_) continue;
-        const auto at = static_cast<std::size_t>(bin * layers_ + k);
+        const auto at = cell_index(bin, k);
         bin_volume_[at] += w * dv;
         bin_area_[at] += w * da;
         bin_momentum_[at] += w * dv * b.velocity[i].x();
@@ -328,7 +328,7 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
     double deposit = 0.0;
     if (!deposit_top_.empty()) {
       for (int k = 0; k < layers_; ++k) {
-        const auto at = static_cast<std::size_t>(bin * layers_ + k);
+        const auto at = cell_index(bin, k);
         if (bin_volume_[at] > 0.0 && bin_momentum_[at] / bin_volume_[at] <= s_.capture_speed_mps)
           deposit += layer_ * std::min(1.0, bin_volume_[at] / cell / kDepositPacking);
       }
@@ -337,7 +337,7 @@ void WaterFlow::refresh_voidage(const BodyStore& b) {
     const double column = column_over(depth_at(xc), deposit);
     const double surface = deposit + column;
     for (int k = 0; k < layers_; ++k) {
-      const auto at = static_cast<std::size_t>(bin * layers_ + k);
+      const auto at = cell_index(bin, k);
       bin_ratio_[at] = 1.0;
       bin_factor_[at] = 1.0;
       if (bin_volume_[at] <= 0.0 || bin_area_[at] <= 0.0) continue;
@@ -403,7 +403,7 @@ void WaterFlow::voidage_at(double x, double z, double& ratio, double& factor) co
         f += w;
         continue;
       }
-      const auto at = static_cast<std::size_t>(bin * layers_ + k);
+      const auto at = cell_index(bin, k);
       r += w * bin_ratio_[at];
       f += w * bin_factor_[at];
     }

@@ -195,6 +195,11 @@ class WaterFlow : public BodyForceField {
   // the checkpointed state, listed once for both directions (core/state_archive.h)
   template <class Self, class A>
   static void visit(Self& self, A& a);
+  // the voidage grid's cell of a bin and a layer (widened before the product)
+  std::size_t cell_index(int bin, int layer) const {
+    return static_cast<std::size_t>(bin) * static_cast<std::size_t>(layers_) +
+           static_cast<std::size_t>(layer);
+  }
   void update(const BodyStore& bodies, double time_s);
   double front_x(double time_s) const;
 

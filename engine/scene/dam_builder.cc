@@ -118,7 +118,7 @@ Result<FrameDesc> describe_dam(const DamSettings& s) {
   auto node_id = [&](int face, int col, int level /* -1: foot */) {
     return (face * nc + col) * (levels + 1) + (level + 1);
   };
-  d.nodes.resize(static_cast<std::size_t>(2 * nc * (levels + 1)));
+  d.nodes.resize(2 * static_cast<std::size_t>(nc) * static_cast<std::size_t>(levels + 1));
   for (int face = 0; face < 2; ++face)
     for (int c = 0; c < nc; ++c) {
       const double y = s.centre_y_m - 0.5 * span + spacing * c;

@@ -65,7 +65,7 @@ Result<std::string> BatchExecutor::start(JobEntry& e, int members) {
   const std::string dir = e.files->dir();
   std::error_code ec;
   std::filesystem::remove_all(dir + "/members", ec);  // another executor's attempt
-  for (auto log : {e.files->loads_writer(), e.files->snapshots_writer()})
+  for (const auto& log : {e.files->loads_writer(), e.files->snapshots_writer()})
     if (Status s = log->truncate(0); !s) return s.error();
   for (int k = 0; k < members; ++k) std::filesystem::create_directories(member_dir(dir, k), ec);
   if (ec) return Error{ErrorCode::kIo, "cannot create " + dir + "/members: " + ec.message(), ""};

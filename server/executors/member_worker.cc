@@ -84,7 +84,7 @@ int run_member_worker(const MemberWorkerOptions& o) {
   job.limits = &limits;
   job.stopping = &g_stop;
   MembersOutcome ran = LocalExecutor::run_members(job, o.member, o.member + 1);
-  for (auto log : {e->files->loads_writer(), e->files->snapshots_writer()})
+  for (const auto& log : {e->files->loads_writer(), e->files->snapshots_writer()})
     if (log) (void)log->sync();
   e->files->close();
   g_entry = nullptr;

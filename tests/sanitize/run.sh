@@ -1,15 +1,26 @@
 #!/usr/bin/env bash
 # Builds the project with AddressSanitizer + UndefinedBehaviorSanitizer under Clang, with the
-# libFuzzer targets, in a tree of its own, and runs the unit, verification, service and fuzz
-# tests there (each fuzzer for a 60 s smoke). A sanitizer report fails the test it happens in.
+# libFuzzer targets, in a tree of its own, and runs there the tests of the code that parses
+# untrusted input and of the engine: the unit, verification and fuzz tests (each fuzzer a 60 s
+# smoke over the case-file parser and the record log reader). A sanitizer report fails the test
+# it happens in. This is what CI runs (.ci/run).
 #
-#   bash tests/sanitize/run.sh [TREE]     (default TREE: build-sanitize, beside this checkout)
+#   bash tests/sanitize/run.sh [--all] [TREE]   (default TREE: build-sanitize, beside this checkout)
+#
+# --all builds everything and also runs the service tests (a real server on loopback) under the
+# sanitizers, one at a time: about 25 minutes more on 2 cores, so not in CI; run it before a
+# release or after a change to the service's threads or streams (README, "Tests").
 #
 # Environment: SABODEM_JOBS (build jobs, default 2). Run as root on a fresh Debian 12 machine:
 # it installs what is missing first.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
+all=no
+if [ "${1:-}" = --all ]; then
+  all=yes
+  shift
+fi
 tree=$(realpath -m "${1:-$root/build-sanitize}")
 jobs=${SABODEM_JOBS:-2}
 
@@ -46,7 +57,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/repor
 start=$SECONDS
 CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$tree" \
   -DSABODEM_SANITIZE=ON -DSABODEM_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build "$tree" -j"$jobs"
+if [ "$all" = yes ]; then
+  cmake --build "$tree" -j"$jobs"
+else
+  # what the unit, verification and fuzz labels run, not the service's programs and benchmarks
+  cmake --build "$tree" -j"$jobs" --target engine_unit engine_verification server_unit \
+    client_unit sabodem fuzz_case_json fuzz_record_log record_log_seeds
+fi
 built=$SECONDS
 echo "run.sh: configured and built in $((built - start)) s"
 
@@ -60,7 +77,9 @@ echo "run.sh: configured and built in $((built - start)) s"
 rc=0
 ctest --test-dir "$tree" --output-on-failure --no-tests=error -j2 -L '^(unit|verification|fuzz)$' ||
   rc=$?
-ctest --test-dir "$tree" --output-on-failure --no-tests=error -L '^service$' || rc=$?
+if [ "$all" = yes ]; then
+  ctest --test-dir "$tree" --output-on-failure --no-tests=error -L '^service$' || rc=$?
+fi
 echo "run.sh: tests ran in $((SECONDS - built)) s"
 shopt -s nullglob
 found=("$reports"/report.*)

@@ -33,6 +33,16 @@ set(SABODEM_WARNINGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor
 if(SABODEM_NATIVE)
   add_compile_options(-march=native)
 endif()
+if(SABODEM_FUZZ)
+  # The fuzzers link the tree's own libraries, so the libraries carry libFuzzer's coverage: edge
+  # counters everywhere (cheap: a 576-dof eigen solve, ConnectSprings::highest_mode for a small dam,
+  # takes 1.2 s with them against 1.0 s under ASan + UBSan alone), and comparison tracing on the
+  # code that parses untrusted input only (server/CMakeLists.txt), where it finds the bytes that
+  # pass a check and where numeric code would be 3x slower with it (3.4 s). One build of each
+  # library, not an instrumented copy beside it, is most of what keeps the sanitizer stage of CI
+  # short.
+  add_compile_options(-fsanitize-coverage=inline-8bit-counters,pc-table)
+endif()
 if(SABODEM_SANITIZE)
   # Every target, ours and the generated protobuf code, so that a bad access is caught wherever
   # it happens; UB stops the run (no-recover) so that a test cannot pass over a report.
@@ -67,7 +77,7 @@ if(SABODEM_BUILD_SERVER)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)  # the plots
   # the metrics endpoint's HTTP: Debian's cpp-httplib is a compiled library (the header declares,
   # libcpp-httplib implements) built with OpenSSL, zlib and Brotli; pkg-config carries the
-  # definitions that match it. GLOBAL: the fuzz tree's copies of the libraries link it too.
+  # definitions that match it. GLOBAL: every directory's targets may link it.
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
   add_subdirectory(proto)
   add_subdirectory(server)

@@ -52,6 +52,13 @@ add_library(sabodem_server_lib
   app/json_log_formatter.cc
   app/server_runtime.cc)
 target_include_directories(sabodem_server_lib PUBLIC ${SABODEM_INCLUDE_ROOT})
+if(SABODEM_FUZZ)
+  # the parsers of what comes from outside (case files, record logs) with libFuzzer's comparison
+  # tracing, so the fuzzers learn the bytes their checks compare against (CMakeLists.txt)
+  set_source_files_properties(case/proto_json.cc case/violation.cc case/case_fields.cc
+    case/field_ranges.cc case/case_mapping.cc store/record_log.cc
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 target_link_libraries(sabodem_server_lib PUBLIC sabodem_engine sabodem_proto gRPC::grpc++
   spdlog::spdlog Threads::Threads PRIVATE nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_options(sabodem_server_lib PRIVATE ${SABODEM_WARNINGS})

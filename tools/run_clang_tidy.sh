@@ -18,7 +18,9 @@ mapfile -t files < <(git ls-files 'engine/*.cc' 'server/*.cc' | sed "s#^#$root/#
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-"$runner" -p "$build" -j "${SABODEM_JOBS:-2}" -quiet "${files[@]}" > "$log" 2>&1 || status=$?
+# the build is GCC's: clang does not know -Wshadow=local, which -Werror would make an error
+"$runner" -p "$build" -j "${SABODEM_JOBS:-2}" -quiet -extra-arg=-Wno-unknown-warning-option \
+  "${files[@]}" > "$log" 2>&1 || status=$?
 findings=$(grep -cE '(warning|error): ' "$log" || true)
 if [ "$status" -ne 0 ] || [ "$findings" -ne 0 ]; then
   grep -E -A3 '(warning|error): ' "$log" >&2 || cat "$log" >&2

@@ -19,65 +19,14 @@ if(NOT SABODEM_SANITIZE)
                   "not memory errors or undefined behaviour")
 endif()
 
-# Coverage feedback needs the code under test instrumented, not only the fuzz target. The
-# fuzzers get copies of the libraries of their own, built with coverage, so that every other
-# executable in the tree (the tests) is built exactly as without SABODEM_FUZZ: libFuzzer's
-# comparison tracing alone makes numeric code 3x slower again on top of ASan (a 576-dof eigen
-# solve, as ConnectSprings::highest_mode does for a small dam: 1.0 s with ASan+UBSan, 3.4 s with
-# -fsanitize=fuzzer-no-link as well, 1.2 s with edge counters only). The copies take their
-# sources, flags and dependencies from the libraries themselves, so they follow any change made
-# there. The generated protobuf code is shared uninstrumented: nothing in it is ours to cover.
-#   sabodem_fuzz_copy(LIB COPY [RELINK from=to...] COVERAGE flags...)
-function(sabodem_fuzz_copy lib copy)
-  cmake_parse_arguments(C "" "" "RELINK;COVERAGE" ${ARGN})
-  get_target_property(srcs ${lib} SOURCES)
-  get_target_property(dir ${lib} SOURCE_DIR)
-  set(abs)
-  foreach(s IN LISTS srcs)
-    if(IS_ABSOLUTE "${s}" OR s MATCHES "^\\$<")
-      list(APPEND abs "${s}")
-    else()
-      list(APPEND abs "${dir}/${s}")
-    endif()
-  endforeach()
-  add_library(${copy} STATIC ${abs})
-  # Evaluated for the library itself: its flags, and the include paths and definitions of all it
-  # links, also what it found with find_package in its own directory (not visible here).
-  foreach(p INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS)
-    set_property(TARGET ${copy} PROPERTY ${p} "$<TARGET_PROPERTY:${lib},${p}>")
-  endforeach()
-  get_target_property(links ${lib} LINK_LIBRARIES)
-  set(visible)
-  foreach(item IN LISTS links)
-    foreach(pair IN LISTS C_RELINK)  # "from=to": link the other copy instead of the original
-      string(REPLACE "=" ";" pair "${pair}")
-      list(GET pair 0 from)
-      list(GET pair 1 to)
-      if(item STREQUAL from)
-        set(item ${to})
-      endif()
-    endforeach()
-    if(TARGET ${item} OR NOT item MATCHES "::")
-      list(APPEND visible ${item})
-    endif()
-  endforeach()
-  # The original last, for what it links that is not visible here: the linker takes every
-  # symbol from the copy first, so no object of the original is ever pulled in.
-  target_link_libraries(${copy} PUBLIC ${visible} ${lib})
-  target_compile_options(${copy} PRIVATE ${C_COVERAGE})
-endfunction()
-
-# The engine without comparison tracing: its compares are of doubles, which libFuzzer does not
-# trace anyway, and tracing its integer loop bounds is what costs (above).
-sabodem_fuzz_copy(sabodem_engine sabodem_engine_fuzz
-  COVERAGE -fsanitize-coverage=inline-8bit-counters,pc-table)
-sabodem_fuzz_copy(sabodem_server_lib sabodem_server_lib_fuzz
-  RELINK sabodem_engine=sabodem_engine_fuzz
-  COVERAGE -fsanitize=fuzzer-no-link)
+# Coverage feedback needs the code under test instrumented, not only the fuzz target: with
+# SABODEM_FUZZ the tree's libraries are built with libFuzzer's coverage (edge counters everywhere,
+# comparison tracing in the parsers; CMakeLists.txt and server/CMakeLists.txt), and the fuzzers
+# link them as every test does. The generated protobuf code is covered too, which costs little.
 
 function(sabodem_fuzzer name)
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE sabodem_server_lib_fuzz)
+  target_link_libraries(${name} PRIVATE sabodem_server_lib)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_options(${name} PRIVATE ${SABODEM_WARNINGS} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)

@@ -8,8 +8,9 @@
 #   bash tests/sanitize/run.sh [--all] [TREE]   (default TREE: build-sanitize, beside this checkout)
 #
 # --all builds everything and also runs the service tests (a real server on loopback) under the
-# sanitizers, one at a time: about 25 minutes more on 2 cores, so not in CI; run it before a
-# release or after a change to the service's threads or streams (README, "Tests").
+# sanitizers, one at a time, and the four longest verification tests (below): about 30 minutes
+# more on 2 cores, so not in CI; run it before a release or after a change to the service's
+# threads or streams, or to the engine's threads (README, "Tests").
 #
 # Environment: SABODEM_JOBS (build jobs, default 2). Run as root on a fresh Debian 12 machine:
 # it installs what is missing first.
@@ -55,8 +56,11 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$reports/report"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/report"
 
 start=$SECONDS
+# -O1 and line tables only: what ASan's reports need (file:line in every frame), and less to
+# compile than -O2 -g (this tree's build and tests: 473 s and 562 s on 2 cores, 2026-12-25)
 CC=clang-14 CXX=clang++-14 cmake -S "$root" -B "$tree" \
-  -DSABODEM_SANITIZE=ON -DSABODEM_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DSABODEM_SANITIZE=ON -DSABODEM_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG"
 if [ "$all" = yes ]; then
   cmake --build "$tree" -j"$jobs"
 else
@@ -75,8 +79,15 @@ echo "run.sh: configured and built in $((built - start)) s"
 # start a server, measure its engine's speed or wait on a queue, and two beside each other would
 # test the machine's load.
 rc=0
-ctest --test-dir "$tree" --output-on-failure --no-tests=error -j2 -L '^(unit|verification|fuzz)$' ||
-  rc=$?
+# Four verification tests are whole simulations run several times over (every thread count, a
+# resume at every moment, 10^5 steps of an undamped frame): 11.5 of the 19 CPU-minutes of this
+# stage under the sanitizers (2026-12-25), for code the other 82 run too. They run natively in
+# every CI run, and here with --all.
+long='^(MultiRate\.UndampedBeamAndBouncingBoulderKeepTheirEnergy|Determinism\.AnyThreadCountGivesTheSameStateAsOne_.*|CheckpointTest\.ResumedRunIsBitwiseTheUninterruptedOne_AtEveryMoment)$'
+skip=()
+[ "$all" = yes ] || skip=(-E "$long")
+ctest --test-dir "$tree" --output-on-failure --no-tests=error -j2 -L '^(unit|verification|fuzz)$' \
+  "${skip[@]}" || rc=$?
 if [ "$all" = yes ]; then
   ctest --test-dir "$tree" --output-on-failure --no-tests=error -L '^service$' || rc=$?
 fi

@@ -93,7 +93,10 @@ std::string value_at(const Message& m, const std::string& path) {
 // A value for the field that differs from `was` (its default in the normalized case, as JSON
 // text) and lies inside its range; set into `m`. Returns it as value_at would read it.
 std::string set_other_value(Message& m, const CaseField& row, const std::string& was) {
-  auto [at, f] = mutable_at(m, row.path);
+  // (named, not a structured binding: Clang 14 cannot capture one in the lambda below)
+  const std::pair<Message*, const FieldDescriptor*> place = mutable_at(m, row.path);
+  Message* at = place.first;
+  const FieldDescriptor* f = place.second;
   const Reflection* r = at->GetReflection();
   const FieldRange range = row.range.value_or(FieldRange{});
   auto pick = [&](double d, double step) {

@@ -331,13 +331,13 @@ double ConnectSprings::max_frequency(const BodyStore& bs) const {
 }
 
 template <class Self, class A>
-void ConnectSprings::visit(Self& self, A& a) {
-  a.section("springs");
-  a.template same<std::uint64_t>(self.a.size(), "the number of connect springs");
+void ConnectSprings::visit(Self& self, A& ar) {
+  ar.section("springs");
+  ar.template same<std::uint64_t>(self.a.size(), "the number of connect springs");
   for (auto* v : {&self.point, &self.local_force, &self.local_moment, &self.force, &self.moment})
-    a.io(*v, "the springs' last results");
-  a.io(self.frame, "the springs' frames");
-  a.io(self.tangent_, "the springs' tangent");
+    ar.io(*v, "the springs' last results");
+  ar.io(self.frame, "the springs' frames");
+  ar.io(self.tangent_, "the springs' tangent");
 }
 
 void ConnectSprings::save_state(ArchiveWriter& w) const {

@@ -102,6 +102,17 @@ inline double slip_and_roll_critical_step(double k_s, double c_s, double k_r, do
   return central_difference_critical_step(k, damping);
 }
 
+// The explicit limit of a linear tangential spring k_s whose dashpot is sized on the pair's mass
+// (c_s = 2 h_s sqrt(m_eff k_s), m_eff = 1 / inv_mass_sum) while the mode slips and turns the
+// bodies (1 / m_t = rotation_sum): the dashpot damps the mode with h_s sqrt(m_eff / m_t), 1.87
+// h_s for spheres. With h_s alone the limit read 58 % high at h_s = 0.8
+// (Stability.TheTangentialModesLimit...).
+inline double tangential_critical_step(double k_s, double h_s, const PairInertia& m) {
+  const double wt = std::sqrt(k_s * m.rotation_sum);
+  const double ht = m.inv_mass_sum > 0.0 ? h_s * std::sqrt(m.rotation_sum / m.inv_mass_sum) : h_s;
+  return central_difference_critical_step(wt, ht);
+}
+
 // What a law reads of the rest of the case besides its own inputs.
 struct LawContext {
   ContactOnset onset = ContactOnset::kStep;  // numerics.contact_onset

@@ -64,15 +64,7 @@ CriticalStep LinearSpringDashpot::critical_step(const Params& p, const PairInert
   out.dt_s = central_difference_critical_step(wn, hn);
   out.mode = "normal";
   if (p.tangential_stiffness > 0.0) {
-    // the mode slips and turns the bodies (1/m_t = rotation_sum), but its dashpot is sized on the
-    // pair's mass (c_s = 2 h_s sqrt(m_eff K_s), m_eff = 1/inv_mass_sum), so it damps the mode
-    // with h_s sqrt(m_eff / m_t), 1.87 h_s for spheres. With h_s alone the limit read 58 % high
-    // at h_s = 0.8 (Stability.TheTangentialModesLimit...).
-    const double wt = std::sqrt(p.tangential_stiffness * m.rotation_sum);
-    const double ht = m.inv_mass_sum > 0.0
-                          ? p.tangential_damping_ratio * std::sqrt(m.rotation_sum / m.inv_mass_sum)
-                          : p.tangential_damping_ratio;
-    double dtt = central_difference_critical_step(wt, ht);
+    double dtt = tangential_critical_step(p.tangential_stiffness, p.tangential_damping_ratio, m);
     const char* mode = "tangential";
     const double kr = rolling_stiffness(p, m.r_eff);
     if (p.rolling_friction > 0.0 && kr > 0.0 && m.inv_mass_sum > 0.0) {

@@ -37,11 +37,9 @@ CriticalStep LinearUnclipped::critical_step(const Params& p, const PairInertia& 
                                               p.damping_ratio);
   out.mode = "normal";
   if (p.tangential_stiffness > 0.0) {
-    const double wt = std::sqrt(p.tangential_stiffness * m.rotation_sum);
-    const double ht = m.inv_mass_sum > 0.0
-                          ? p.tangential_damping_ratio * std::sqrt(m.rotation_sum / m.inv_mass_sum)
-                          : p.tangential_damping_ratio;
-    if (const double dt = central_difference_critical_step(wt, ht); dt < out.dt_s) {
+    if (const double dt =
+            tangential_critical_step(p.tangential_stiffness, p.tangential_damping_ratio, m);
+        dt < out.dt_s) {
       out.dt_s = dt;
       out.mode = "tangential";
     }

@@ -26,59 +26,26 @@ using google::protobuf::Reflection;
     return s.member;     \
   }
 
-// A proto value read and written as the engine's type T.
+// A proto value read and written as the engine's type T (the field's own type: double, int32,
+// uint64, bool or string; a row of another pairing does not compile).
 template <class T>
-struct Proto;
-template <>
-struct Proto<double> {
-  static constexpr auto kType = FieldDescriptor::CPPTYPE_DOUBLE;
-  static double get(const Message& m, const FieldDescriptor* f) {
-    return m.GetReflection()->GetDouble(m, f);
-  }
-  static void set(Message& m, const FieldDescriptor* f, double v) {
-    m.GetReflection()->SetDouble(&m, f, v);
-  }
-};
-template <>
-struct Proto<int> {
-  static constexpr auto kType = FieldDescriptor::CPPTYPE_INT32;
-  static int get(const Message& m, const FieldDescriptor* f) {
-    return m.GetReflection()->GetInt32(m, f);
-  }
-  static void set(Message& m, const FieldDescriptor* f, int v) {
-    m.GetReflection()->SetInt32(&m, f, v);
-  }
-};
-template <>
-struct Proto<std::uint64_t> {
-  static constexpr auto kType = FieldDescriptor::CPPTYPE_UINT64;
-  static std::uint64_t get(const Message& m, const FieldDescriptor* f) {
-    return m.GetReflection()->GetUInt64(m, f);
-  }
-  static void set(Message& m, const FieldDescriptor* f, std::uint64_t v) {
-    m.GetReflection()->SetUInt64(&m, f, v);
-  }
-};
-template <>
-struct Proto<bool> {
-  static constexpr auto kType = FieldDescriptor::CPPTYPE_BOOL;
-  static bool get(const Message& m, const FieldDescriptor* f) {
-    return m.GetReflection()->GetBool(m, f);
-  }
-  static void set(Message& m, const FieldDescriptor* f, bool v) {
-    m.GetReflection()->SetBool(&m, f, v);
-  }
-};
-template <>
-struct Proto<std::string> {
-  static constexpr auto kType = FieldDescriptor::CPPTYPE_STRING;
-  static std::string get(const Message& m, const FieldDescriptor* f) {
-    return m.GetReflection()->GetString(m, f);
-  }
-  static void set(Message& m, const FieldDescriptor* f, const std::string& v) {
-    m.GetReflection()->SetString(&m, f, v);
-  }
-};
+T get_value(const Message& m, const FieldDescriptor* f) {
+  const Reflection* r = m.GetReflection();
+  if constexpr (std::is_same_v<T, double>) return r->GetDouble(m, f);
+  if constexpr (std::is_same_v<T, int>) return r->GetInt32(m, f);
+  if constexpr (std::is_same_v<T, std::uint64_t>) return r->GetUInt64(m, f);
+  if constexpr (std::is_same_v<T, bool>) return r->GetBool(m, f);
+  if constexpr (std::is_same_v<T, std::string>) return r->GetString(m, f);
+}
+template <class T>
+void set_value(Message& m, const FieldDescriptor* f, const T& v) {
+  const Reflection* r = m.GetReflection();
+  if constexpr (std::is_same_v<T, double>) r->SetDouble(&m, f, v);
+  if constexpr (std::is_same_v<T, int>) r->SetInt32(&m, f, v);
+  if constexpr (std::is_same_v<T, std::uint64_t>) r->SetUInt64(&m, f, v);
+  if constexpr (std::is_same_v<T, bool>) r->SetBool(&m, f, v);
+  if constexpr (std::is_same_v<T, std::string>) r->SetString(&m, f, v);
+}
 
 template <class Get>
 using BoundType = std::remove_cvref_t<decltype(std::declval<Get>()(std::declval<CaseSettings&>()))>;
@@ -91,9 +58,9 @@ CaseField value(const char* path, const char* unit, std::optional<FieldRange> ra
   // strings built in place: GCC 12 warns (-Wrestrict, a false positive) on assigning them
   CaseField r{.path = path, .unit = unit, .range = range, .doc = doc};
   r.take = [get](const Message& m, const FieldDescriptor* f, CaseSettings& s,
-                 std::vector<Violation>*) { get(s) = static_cast<T>(Proto<T>::get(m, f)); };
+                 std::vector<Violation>*) { get(s) = get_value<T>(m, f); };
   r.give = [get](const CaseSettings& s, Message& m, const FieldDescriptor* f) {
-    Proto<T>::set(m, f, get(s));
+    set_value<T>(m, f, get(s));
   };
   return r;
 }

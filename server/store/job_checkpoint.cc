@@ -142,43 +142,52 @@ std::string checkpoint_fingerprint(const std::string& submitted_case) {
   return f;
 }
 
-std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerprint) {
+namespace {
+
+// A framed record: magic, the fingerprint, what `visit` lists, a crc32 of all.
+template <class T, class Visit>
+std::string encode(const char* magic, const T& record, const std::string& fingerprint,
+                   Visit visit) {
   ArchiveWriter w;
   w.put(fingerprint);
-  visit_checkpoint(w, c);
-  return framed(kMagic, w);
+  visit(w, record);
+  return framed(magic, w);
 }
 
-Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::string& fingerprint) {
-  auto framed_archive = unframed(bytes, kMagic, "checkpoint");
+// The record back, or why it is refused (another format, damage, another build or case).
+template <class T, class Visit>
+Result<T> decode(const std::string& bytes, const char* magic, const char* what,
+                 const std::string& fingerprint, Visit visit) {
+  auto framed_archive = unframed(bytes, magic, what);
   if (!framed_archive) return framed_archive.error();
   ArchiveReader& r = *framed_archive;
   if (Status s = same_fingerprint(r, fingerprint); !s) return s.error();
-  JobCheckpoint c;
-  visit_checkpoint(r, c);
+  T record;
+  visit(r, record);
   if (!r.ok()) return r.status().error();
   if (!r.done()) return refused("bytes after the end");
-  return c;
+  return record;
+}
+
+}  // namespace
+
+std::string encode_checkpoint(const JobCheckpoint& c, const std::string& fingerprint) {
+  return encode(kMagic, c, fingerprint, [](auto& a, auto& x) { visit_checkpoint(a, x); });
+}
+
+Result<JobCheckpoint> decode_checkpoint(const std::string& bytes, const std::string& fingerprint) {
+  return decode<JobCheckpoint>(bytes, kMagic, "checkpoint", fingerprint,
+                               [](auto& a, auto& x) { visit_checkpoint(a, x); });
 }
 
 std::string encode_member_outcome(const MemberOutcome& m, const std::string& fingerprint) {
-  ArchiveWriter w;
-  w.put(fingerprint);
-  visit_outcome(w, m);
-  return framed(kMemberMagic, w);
+  return encode(kMemberMagic, m, fingerprint, [](auto& a, auto& x) { visit_outcome(a, x); });
 }
 
 Result<MemberOutcome> decode_member_outcome(const std::string& bytes,
                                             const std::string& fingerprint) {
-  auto framed_archive = unframed(bytes, kMemberMagic, "member result");
-  if (!framed_archive) return framed_archive.error();
-  ArchiveReader& r = *framed_archive;
-  if (Status s = same_fingerprint(r, fingerprint); !s) return s.error();
-  MemberOutcome m;
-  visit_outcome(r, m);
-  if (!r.ok()) return r.status().error();
-  if (!r.done()) return refused("bytes after the end");
-  return m;
+  return decode<MemberOutcome>(bytes, kMemberMagic, "member result", fingerprint,
+                               [](auto& a, auto& x) { visit_outcome(a, x); });
 }
 
 }  // namespace sabodem::server

@@ -47,12 +47,14 @@ const std::vector<HelpTopic>& help_topics() {
        "view.py           after `sabodem view DIR`: paraview --script=DIR/view.py opens it all\n"
        "                  set up (pvbatch DIR/view.py --screenshot out.png for an image)\n"},
       {"cases", "writing a case file", "",
-       "A case is proto3 JSON of sabodem.v1.Case (share/sabodem/proto/sabodem/v1/case.proto, with\n"
-       "every field's default in its comment). Absent fields take the paper's 1/40 flume values;\n"
-       "`sabodem validate CASE` checks a case, names each problem by its field path, prints the\n"
-       "time step, steps, memory and design load, and with --output json the case with every\n"
-       "default filled in. `sabodem schema` prints the JSON Schema of a case file for editors\n"
-       "(every field, its type and range; unknown fields refused). Shipped cases:\n"
+       "A case is proto3 JSON of sabodem.v1.Case (share/sabodem/proto/sabodem/v1/case.proto).\n"
+       "Absent fields take the paper's 1/40 flume values; `sabodem schema --markdown` prints "
+       "every\n"
+       "field's type, unit, default, range and meaning. `sabodem validate CASE` checks a case,\n"
+       "names each problem by its field path, prints the time step, steps, memory and design\n"
+       "load, and with --output json the case with every default filled in. `sabodem schema`\n"
+       "prints the JSON Schema of a case file for editors (every field, its type, range, unit,\n"
+       "default and meaning; unknown fields refused). Shipped cases:\n"
        "share/sabodem/cases/ (the paper's flume, its 5-seed ensemble, a small demo).\n"},
   };
   return topics;
